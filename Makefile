@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench clean
 
-$(STAMP): pyproject.toml setup.py $(wildcard companion/*.c)
+$(STAMP): pyproject.toml setup.py $(wildcard companion/core/*.c)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
@@ -24,4 +24,4 @@ bench: $(STAMP)
 	$(PY) tools/bench_search.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info companion/*.so
+	rm -rf $(VENV) build *.egg-info companion/core/*.so

@@ -4,8 +4,8 @@ from setuptools import Extension, setup
 setup(
     ext_modules=[
         Extension(
-            "companion._astar",
-            sources=["companion/_astar.c"],
+            "companion.core._astar",
+            sources=["companion/core/_astar.c"],
             # -ffp-contract=off: no fused multiply-add (aarch64 contracts by
             # default), so costs match the pure-Python reference bit for bit.
             extra_compile_args=["-O3", "-ffp-contract=off"],

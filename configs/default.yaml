@@ -1,4 +1,4 @@
-# Companion configuration (companion.config.CompanionConfig).
+# Companion configuration (companion.core.config.CompanionConfig).
 #
 #   companion run --config configs/default.yaml --mavlink udpin:0.0.0.0:14540
 #

@@ -6,7 +6,7 @@
 # whole table as analysis, not as findings. Legal floors override the science
 # defaults wherever they apply (they are marked `legal:` and confidence high).
 #
-# Row keys (loaded by companion.species.SpeciesTable.from_mapping; an unknown
+# Row keys (loaded by companion.core.species.SpeciesTable.from_mapping; an unknown
 # key or a wrong type is an error naming this file and species.<name>.<key>):
 #   alert_radius_m          horizontal keep-out radius around the animal (m)
 #   min_altitude_m          height above the animal below which the radius holds

@@ -3,7 +3,7 @@
     sim [--scenario S.yaml] [--flavor px4|ardupilot] [--speed K]
         [--endpoint CONN ...] [--report FILE] [--duration S] [--param NAME=VALUE ...]
 
-Defaults: configs/scenarios/default.yaml, the scenario's flavour, real time,
+Defaults: configs/scenarios/default.yaml, the scenario's flavor, real time,
 udpout:127.0.0.1:14540 (companion, PX4 'onboard' streams) and
 udpout:127.0.0.1:14550 (ground station), until Ctrl-C / SIGTERM or the
 scenario's time limit. On exit it writes the JSON report to --report (if
@@ -20,7 +20,7 @@ import logging
 import sys
 import time
 
-from companion.errors import CompanionError
+from companion.core.errors import CompanionError
 from sim.scenario import default_scenario_path, load_scenario
 from sim.server import DEFAULT_ENDPOINTS, SimServer, parse_endpoint
 from sim.world import World
@@ -32,7 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sim", description="Python SITL stand-in speaking MAVLink "
                                 "like PX4 or ArduPilot Copter, with animals and a disturbance judge.")
     p.add_argument("--scenario", default=str(default_scenario_path()), help="scenario YAML")
-    p.add_argument("--flavor", choices=("px4", "ardupilot"), help="autopilot flavour (default: the scenario's)")
+    p.add_argument("--flavor", choices=("px4", "ardupilot"), help="autopilot flavor (default: the scenario's)")
     p.add_argument("--speed", type=float, default=1.0, help="K x real time (sim timestamps stay in sim time)")
     p.add_argument("--endpoint", action="append", metavar="CONN",
                    help="udpout:HOST:PORT or udpin:HOST:PORT[,onboard|,normal]; repeatable "

@@ -31,8 +31,8 @@ from typing import Sequence
 
 import numpy as np
 
-from companion.errors import InvalidInput
-from companion.messages import AnimalObservation
+from companion.core.errors import InvalidInput
+from companion.core.messages import AnimalObservation
 
 log = logging.getLogger(__name__)
 
@@ -113,7 +113,7 @@ class Detector:
 
     def update(self, t_s: float, drone_ned: Sequence[float], field) -> list[AnimalObservation]:
         """Scan if a scan is due, and return every report whose latency has
-        elapsed by `t_s` (oldest first). `field` is a companion.animals.AnimalField
+        elapsed by `t_s` (oldest first). `field` is a companion.animals.field.AnimalField
         already advanced to `t_s`."""
         if not self.params.enabled:
             return []

@@ -39,7 +39,7 @@ from typing import Sequence
 
 import numpy as np
 
-from companion.errors import InvalidInput
+from companion.core.errors import InvalidInput
 
 log = logging.getLogger(__name__)
 
@@ -99,7 +99,7 @@ class Judge:
 
     `ids` and `species` are in the same order as the rows of the positions
     passed to `step` (AnimalField.ids / .species); `species_table` is a
-    companion.species.SpeciesTable."""
+    companion.core.species.SpeciesTable."""
 
     def __init__(self, ids: Sequence[str], species: Sequence[str], species_table,
                  sink_rate_limit_m_s: float = SINK_RATE_LIMIT_M_S,
@@ -151,7 +151,7 @@ class Judge:
 
     @classmethod
     def for_field(cls, field, species_table, **kwargs) -> "Judge":
-        """A judge for every animal of a companion.animals.AnimalField."""
+        """A judge for every animal of a companion.animals.field.AnimalField."""
         return cls(field.ids, field.species, species_table, **kwargs)
 
     def step(self, t_s: float, drone_ned: Sequence[float], drone_vel_ned: Sequence[float],

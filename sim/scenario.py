@@ -9,8 +9,8 @@
     vehicle: {north_m: 0, east_m: 0, down_m: 0, yaw_deg: 90}
     wind: {north_m_s: 2, east_m_s: 0, down_m_s: 0, gust_sigma_m_s: 0.5, gust_time_constant_s: 2}
     detector: {range_m: 400, rate_hz: 5, ...}     # sim.detector.DetectorParams fields
-    animals: [...]                   # companion.animal_schema.animals_from_mapping
-    mission: {...}                   # the companion's mission block (companion.config.MissionConfig)
+    animals: [...]                   # companion.animals.schema.animals_from_mapping
+    mission: {...}                   # the companion's mission block (companion.core.config.MissionConfig)
 
 Every section but `origin` is optional. Every problem is a ConfigError naming
 the file and the dotted key; unknown keys are rejected (typos are errors).
@@ -26,13 +26,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from companion.animal_schema import animals_from_mapping
-from companion.animal_specs import AnimalSpec
-from companion.config import MissionConfig, config_from_mapping
-from companion.configfile import load_species, load_yaml
-from companion.errors import ConfigError, InvalidInput
-from companion.frames import GeoOrigin
-from companion.mapping_reader import MappingReader
+from companion.animals.schema import animals_from_mapping
+from companion.animals.specs import AnimalSpec
+from companion.core.config import MissionConfig, config_from_mapping
+from companion.configfiles.reader import load_species, load_yaml
+from companion.core.errors import ConfigError, InvalidInput
+from companion.core.frames import GeoOrigin
+from companion.configfiles.mapping import MappingReader
 from sim.detector import DetectorParams
 
 FLAVORS = ("px4", "ardupilot")
@@ -90,7 +90,7 @@ _TOP = ("name", "description", "flavor", "seed", "time_limit_s", "origin", "vehi
 
 def load_scenario(path: str | Path, species_table=None) -> Scenario:
     """Read and validate a scenario file (species from configs/species.yaml
-    unless a companion.species.SpeciesTable is given)."""
+    unless a companion.core.species.SpeciesTable is given)."""
     path = Path(path)
     table = species_table if species_table is not None else load_species()
     return scenario_from_mapping(load_yaml(path), file=path.name, species_table=table,

@@ -38,21 +38,21 @@ import operator
 import struct
 from dataclasses import dataclass, field
 
-from companion.configfile import load_species
+from companion.configfiles.reader import load_species
 from companion.mavlink import dialect
 from companion.mavlink.codec import Codec, observation_to_animal_track
-from companion.animals import AnimalField
-from sim import dynamics
-from sim.autopilot import Autopilot
-from sim.streams import Fields, Outgoing
-from sim.controller import MOTORS_OFF, Controller, ControlTarget
+from companion.animals.field import AnimalField
+from sim.physics import dynamics
+from sim.autopilot.autopilot import Autopilot
+from sim.autopilot.streams import Fields, Outgoing
+from sim.physics.controller import MOTORS_OFF, Controller, ControlTarget
 from sim.detector import Detector
-from sim.dynamics import QuadState
+from sim.physics.dynamics import QuadState
 from sim.judge import Judge
-from sim.params import params_for
+from sim.autopilot.params import params_for
 from sim.report import ReportBuilder
-from sim.vehicle import VehicleParams, default_vehicle
-from sim.wind import Wind
+from sim.physics.vehicle import VehicleParams, default_vehicle
+from sim.physics.wind import Wind
 
 log = logging.getLogger(__name__)
 

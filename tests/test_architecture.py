@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CORE = ["errors", "messages", "grid", "frames", "inflation", "search", "smoothing", "tracks",
-        "prediction", "planner", "guidance", "safety", "mission", "flavour", "navigator", "node",
-        "species", "animal_specs", "animal_motion", "animal_schema", "mapping_reader", "animals",
-        "trajectory", "exposure", "mavlink/values"]
+PURE_PACKAGES = ["core", "animals"]
+CORE = sorted(f"{pkg}/{path.stem}" for pkg in PURE_PACKAGES
+              for path in (ROOT / "companion" / pkg).glob("*.py") if path.stem != "__init__")
+CORE += ["configfiles/mapping", "logs/trajectory", "replay/exposure"]
 FORBIDDEN = {"pymavlink", "mavsdk", "socket", "asyncio", "yaml", "time", "threading",
              "subprocess", "sim", "select", "signal"}
 
@@ -66,8 +66,10 @@ def test_core_module_and_what_it_imports_touch_no_io_clock_or_mavlink(module):
     assert module in seen, f"companion/{module}.py is missing"
 
 
-def test_companion_never_imports_sim():
+def test_companion_never_imports_sim_but_for_the_app_and_its_shells():
     for path in (ROOT / "companion").rglob("*.py"):
+        if path.parent.name in ("app", "cli"):
+            continue
         tree = ast.parse(path.read_text(), str(path))
         anywhere = {alias.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import)
                     for alias in node.names}

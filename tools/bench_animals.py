@@ -16,9 +16,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from companion.animal_specs import AnimalSpec
-from companion.animals import AnimalField
-from companion.configfile import load_species
+from companion.animals.specs import AnimalSpec
+from companion.animals.field import AnimalField
+from companion.configfiles.reader import load_species
 from sim.detector import Detector
 from sim.judge import Judge
 from sim.scenario import default_scenario_path, load_scenario

@@ -43,13 +43,13 @@ from pathlib import Path
 
 import numpy as np
 
-from companion.config import CompanionConfig, MissionConfig, Waypoint
-from companion.configfile import load_species
+from companion.core.config import CompanionConfig, MissionConfig, Waypoint
+from companion.configfiles.reader import load_species
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec, observation_to_animal_track
-from companion.messages import AnimalObservation
-from companion.node import Node, Phase
+from companion.core.messages import AnimalObservation
+from companion.core.node import Node, Phase
 
 ROOT = Path(__file__).resolve().parents[1]
 T0 = 1_800_000_000.0           # the node's clock: UNIX-like seconds
@@ -289,7 +289,7 @@ def rss_bench(seconds: float, speed: float = 5.0) -> dict:
 
 
 def _count_setpoints(path: Path) -> int:
-    from companion.tlog import read_tlog
+    from companion.mavlink.tlog import read_tlog
     count = 0
     for record in read_tlog(path).records():
         if record.message is not None and record.message.get_type() == "SET_POSITION_TARGET_LOCAL_NED":

@@ -2,7 +2,7 @@
 
     .venv/bin/python tools/bench_inflation.py [--size 2048] [--animals 200] [--runs 30]
 
-Prints the median (and min/max) wall time of companion.inflation.stamp for
+Prints the median (and min/max) wall time of companion.core.inflation.stamp for
 several animal radii, and of inflate() on a random 20 % obstacle field.
 """
 
@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from companion.inflation import inflate, stamp
+from companion.core.inflation import inflate, stamp
 
 
 def timed(fn, runs: int) -> list[float]:

@@ -1,4 +1,4 @@
-"""Physics-only benchmark: sim.dynamics.step + sim.controller.Controller.update.
+"""Physics-only benchmark: sim.physics.dynamics.step + sim.physics.controller.Controller.update.
 
     .venv/bin/python tools/bench_physics.py [--seconds 60] [--hz 250] [--gusts]
 
@@ -20,10 +20,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sim.controller import Controller, ControlTarget  # noqa: E402
-from sim.dynamics import QuadState, step  # noqa: E402
-from sim.vehicle import default_vehicle  # noqa: E402
-from sim.wind import Wind  # noqa: E402
+from sim.physics.controller import Controller, ControlTarget  # noqa: E402
+from sim.physics.dynamics import QuadState, step  # noqa: E402
+from sim.physics.vehicle import default_vehicle  # noqa: E402
+from sim.physics.wind import Wind  # noqa: E402
 
 LEGS = [
     ControlTarget.position(0.0, 0.0, -10.0, yaw_rad=0.0),

@@ -22,12 +22,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from companion.config import CompanionConfig, PlannerConfig
-from companion.configfile import load_species
-from companion.guidance import Guidance, VehicleState
-from companion.messages import AnimalObservation
-from companion.planner import Planner
-from companion.tracks import TrackTable
+from companion.core.config import CompanionConfig, PlannerConfig
+from companion.configfiles.reader import load_species
+from companion.core.guidance import Guidance, VehicleState
+from companion.core.messages import AnimalObservation
+from companion.core.planner import Planner
+from companion.core.tracks import TrackTable
 
 
 def scene(tracks: int, seed: int) -> list[AnimalObservation]:

@@ -2,8 +2,8 @@
 """Replay speed: trajectory extraction + disturbance check, in multiples of
 real time (issue 5 asks >= 200x on the 1377 s dronekit tlog, i.e. < 6.9 s).
 
-Each repeat reads the log from scratch (companion.logread.read_trajectory)
-and steps the overlay's animals along it (companion.exposure), the work
+Each repeat reads the log from scratch (companion.logs.read_trajectory)
+and steps the overlay's animals along it (companion.replay.exposure), the work
 `companion replay LOG --scenario OVERLAY` does before printing. "Real time"
 is the log's span, first to last record.
 
@@ -22,13 +22,13 @@ import sys
 import time
 from pathlib import Path
 
-from companion.exposure import compute_exposure
-from companion.logread import read_trajectory
-from companion.replay_cmd import load_overlay
+from companion.replay.exposure import compute_exposure
+from companion.logs import read_trajectory
+from companion.cli.replay import load_overlay
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_LOG = ROOT.parent / "shared" / "data" / "logs" / "arducopter_quad_flight_dronekit.tlog"
-DEFAULT_OVERLAY = ROOT / "configs" / "scenarios" / "overlay_dronekit_on_path.yaml"
+DEFAULT_OVERLAY = ROOT / "configs" / "overlays" / "dronekit_on_path.yaml"
 TARGET_X = 200.0
 
 

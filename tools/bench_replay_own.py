@@ -4,9 +4,9 @@
     .venv/bin/python tools/bench_replay_own.py --tlog F.tlog    # replay an existing lockstep recording
     .venv/bin/python tools/bench_replay_own.py --keep /tmp/own.tlog --stages --profile
 
-Records a lockstep flight (sim.lockstep.fly, PX4 flavour, default config
+Records a lockstep flight (companion.app.lockstep.fly, PX4 flavor, default config
 with the scenario's mission; about a minute of CPU for 600 s of flight)
-into a temporary directory, then times `companion.node_replay.replay_own`
+into a temporary directory, then times `companion.replay.rerun.replay_own`
 over it with the same config: every inbound packet fed to a fresh node,
 every outbound tick regenerated and compared. The issue's target: >= 50x
 real time (a 10-minute flight in < 12 s). Prints wall and CPU time (on a
@@ -25,9 +25,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from companion.config import CompanionConfig
-from companion.node_replay import replay_own
-from sim.lockstep import companion_config, fly
+from companion.core.config import CompanionConfig
+from companion.replay.rerun import replay_own
+from companion.app.lockstep import companion_config, fly
 from sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -35,12 +35,12 @@ TARGET_X = 50.0
 
 # Stage -> functions whose cumulative time it is (file suffix, function name).
 STAGES = {
-    "read tlog (frame + decode)": [("companion/tlog.py", "records")],
-    "planning (Planner.plan)": [("companion/planner.py", "plan")],
-    "guidance (follow/hold)": [("companion/guidance.py", "follow"), ("companion/guidance.py", "hold")],
+    "read tlog (frame + decode)": [("companion/mavlink/tlog.py", "records")],
+    "planning (Planner.plan)": [("companion/core/planner.py", "plan")],
+    "guidance (follow/hold)": [("companion/core/guidance.py", "follow"), ("companion/core/guidance.py", "hold")],
     "node.handle (inbound)": [("companion/mavlink/bridge.py", "receive_message")],
     "node.tick (all of it)": [("companion/mavlink/bridge.py", "tick")],
-    "compare": [("companion/node_replay.py", "_compare"), ("companion/node_replay.py", "_divergence")],
+    "compare": [("companion/replay/rerun.py", "_compare"), ("companion/replay/rerun.py", "_divergence")],
 }
 
 
@@ -69,7 +69,8 @@ def stage_times(stats: pstats.Stats) -> dict[str, float]:
 def timed_stages(path: Path, config: CompanionConfig) -> dict[str, float]:
     """CPU seconds per stage of one replay, without a profiler's overhead: the
     tlog read, the planner and guidance calls are wrapped with accumulators."""
-    from companion import guidance, planner, tlog
+    from companion.core import guidance, planner
+    from companion.mavlink import tlog
     spent = {"read tlog": 0.0, "planning (Planner.plan)": 0.0, "guidance (follow/hold)": 0.0}
     originals = []
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark companion.search.astar against its peers on identical maps.
+"""Benchmark companion.core.search.astar against its peers on identical maps.
 
 Maps: the MovingAI arena map (all 130 problems of its .scen, timed as one
 batch), random obstacle fields at 20% and 35%, and open fields with 150 disk
@@ -44,7 +44,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from companion.search import astar  # noqa: E402
+from companion.core.search import astar  # noqa: E402
 
 ARENA = ROOT.parent / "shared" / "data" / "movingai"
 if not (ARENA / "arena.map").exists():
@@ -92,7 +92,7 @@ def random_field(n: int, density: float, seed: int) -> np.ndarray:
 
 def animal_field(n: int, animals: int, seed: int) -> np.ndarray:
     """An open field with disk keep-outs of random radius (a local stamp; the
-    product's is companion.inflation)."""
+    product's is companion.core.inflation)."""
     rng = np.random.default_rng(seed)
     blocked = np.zeros((n, n), dtype=bool)
     scale = n / 1024

@@ -2,7 +2,7 @@
 
 One vehicle + 20 animals (a moving herd across the flight line, a random-walk
 group and static animals; the judge and detector work on all of them),
-physics at 250 Hz, the PX4 flavour with its default 'onboard' streams encoded
+physics at 250 Hz, the PX4 flavor with its default 'onboard' streams encoded
 to bytes (HEARTBEAT, ATTITUDE 100 Hz, GLOBAL_POSITION_INT 50 Hz,
 LOCAL_POSITION_NED 30 Hz, ...), plus a ground-station link, while a lockstep
 client arms the vehicle, streams SET_POSITION_TARGET_LOCAL_NED at 20 Hz and

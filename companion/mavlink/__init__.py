@@ -3,5 +3,5 @@ dialect.py), the pure codec and translators (codec.py, values.py) and the one
 module that opens pymavlink connections (link.py).
 
 Nothing inward of this package sees a MAVLink message: it gets the plain
-values of companion.messages and companion.mavlink.values.
+values of companion.core.messages and companion.core.telemetry.
 """

@@ -13,9 +13,9 @@ from typing import Callable
 
 from companion.mavlink import codec as mav
 from companion.mavlink.codec import Codec
-from companion.mavlink.values import Rejected
-from companion.messages import Command, OperatorText, OwnHeartbeat, Setpoint
-from companion.node import Node
+from companion.core.telemetry import Rejected
+from companion.core.messages import Command, OperatorText, OwnHeartbeat, Setpoint
+from companion.core.node import Node
 
 log = logging.getLogger(__name__)
 

@@ -18,17 +18,17 @@ import logging
 import math
 from dataclasses import dataclass, field
 
-from companion.errors import InvalidInput
-from companion.frames import GeoOrigin
+from companion.core.errors import InvalidInput
+from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect
-from companion.mavlink.values import (
+from companion.core.telemetry import (
     MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_INVALID, MAV_AUTOPILOT_PX4,
     MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, MAV_MODE_FLAG_SAFETY_ARMED, MAV_TYPE_ONBOARD_CONTROLLER,
     Attitude, CommandAck, ExtendedSysState, GlobalOrigin, GlobalPosition, Heartbeat,
     HomePosition, LandedState, LocalPosition, Rejected, StatusText, px4_modes,
 )
-from companion.messages import AnimalObservation, PositionFrame, Setpoint
-from companion.species import normalize_name
+from companion.core.messages import AnimalObservation, PositionFrame, Setpoint
+from companion.core.species import normalize_name
 
 logger = logging.getLogger(__name__)
 
@@ -571,7 +571,7 @@ def disarm(target_system: int, target_component: int = 1, *, force: bool = False
 def nav_takeoff(target_system: int, target_component: int, altitude_m: float):
     """MAV_CMD_NAV_TAKEOFF (22), altitude in param7.
 
-    The flavours read param7 differently: ArduPilot Copter as metres above
+    The flavors read param7 differently: ArduPilot Copter as metres above
     home, PX4 multicopter as AMSL metres (PX4 issue #4705; summary table in
     mavlink/mavlink PR #2516). Yaw/lat/lon (params 4-6) are NaN = "current",
     as common.xml documents for yaw and PX4 uses for position.

@@ -24,7 +24,7 @@ from typing import Callable
 
 from pymavlink import mavutil
 
-from companion.errors import CompanionError
+from companion.core.errors import CompanionError
 from companion.mavlink.codec import Codec, Packet, split_packets
 
 logger = logging.getLogger(__name__)

@@ -95,7 +95,7 @@ animals:
       - {id: goose-3, species: geese, offset_north_m: -2, offset_east_m: 4}
       - {id: goose-4, species: geese, offset_north_m: 1, offset_east_m: -4}
 
-# The companion's mission (companion.config.MissionConfig schema).
+# The companion's mission (companion.core.config.MissionConfig schema).
 mission:
   takeoff_alt_m: 40
   cruise_speed_m_s: 5

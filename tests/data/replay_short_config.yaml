@@ -1,7 +1,7 @@
 # The companion config tests/test_node_replay.py flies tests/data/replay_short.yaml
 # with (and replays with: `companion replay F.tlog --config THIS`): the defaults,
 # a coarser and smaller planning grid so a test flight takes a few seconds, and
-# the scenario's own mission (sim.lockstep.companion_config puts the scenario's
+# the scenario's own mission (companion.app.lockstep.companion_config puts the scenario's
 # mission into the config; a replay needs the same one).
 planner:
   cell_m: 2.0

@@ -10,14 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import ardupilotmega
 
-from companion.errors import InvalidInput
-from companion.frames import GeoOrigin
+from companion.core.errors import InvalidInput
+from companion.core.frames import GeoOrigin
 from companion.mavlink import codec as c
 from companion.mavlink import dialect
-from companion.mavlink.values import (
+from companion.core.telemetry import (
     CopterMode, LandedState, Px4AutoSubMode, Px4MainMode, Rejected, px4_custom_mode, px4_modes,
 )
-from companion.messages import AnimalObservation, PositionFrame, Setpoint
+from companion.core.messages import AnimalObservation, PositionFrame, Setpoint
 
 ORIGIN = GeoOrigin(-2.3333, 34.8333, 1500.0)   # Serengeti
 KEY = bytes(range(32))

@@ -8,9 +8,9 @@ import pytest
 from companion.mavlink import codec as c
 from companion.mavlink import dialect
 from companion.mavlink.link import Link, LinkError
-from companion.messages import Setpoint
-from companion.recorder import TlogRecorder
-from companion.tlog import read_tlog
+from companion.core.messages import Setpoint
+from companion.mavlink.recorder import TlogRecorder
+from companion.mavlink.tlog import read_tlog
 
 
 def free_port(kind=socket.SOCK_DGRAM) -> int:

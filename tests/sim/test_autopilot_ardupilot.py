@@ -1,4 +1,4 @@
-"""The ArduPilot Copter flavour of sim.autopilot: quiet links until asked,
+"""The ArduPilot Copter flavor of sim.autopilot.autopilot: quiet links until asked,
 EKF-origin telemetry, GUIDED targets in all four frames, and every type_mask
 as ArduCopter's GCS_Mavlink.cpp reads it (each group all-or-nothing)."""
 
@@ -6,13 +6,13 @@ import math
 
 import pytest
 
-from companion.frames import GeoOrigin
+from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
-from sim.autopilot import Autopilot
-from sim.dynamics import QuadState
-from sim.modes import Mode
-from sim.params import params_for
+from sim.autopilot.autopilot import Autopilot
+from sim.physics.dynamics import QuadState
+from sim.autopilot.modes import Mode
+from sim.autopilot.params import params_for
 
 ORIGIN = GeoOrigin(-35.363262, 149.165237, 584.0)
 CLIENT = (245, 191)

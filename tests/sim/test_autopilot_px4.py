@@ -1,4 +1,4 @@
-"""The PX4 flavour of sim.autopilot, message by message: what a MAVLink client
+"""The PX4 flavor of sim.autopilot.autopilot, message by message: what a MAVLink client
 sends, what comes back, and how every SET_POSITION_TARGET_LOCAL_NED type_mask
 is turned into a controller target (PX4 mavlink_receiver.cpp semantics)."""
 
@@ -7,13 +7,13 @@ import struct
 
 import pytest
 
-from companion.frames import GeoOrigin
+from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
-from sim.autopilot import Autopilot
-from sim.dynamics import QuadState
-from sim.modes import Mode
-from sim.params import params_for
+from sim.autopilot.autopilot import Autopilot
+from sim.physics.dynamics import QuadState
+from sim.autopilot.modes import Mode
+from sim.autopilot.params import params_for
 
 ORIGIN = GeoOrigin(47.397742, 8.545594, 488.0)
 CLIENT = (245, 191)          # the companion: system 245, MAV_COMP_ID_ONBOARD_COMPUTER

@@ -1,5 +1,5 @@
 """Conformance with a real client: MAVSDK (the `mavsdk` 4.x wheel, its native
-C++ library in-process) flies the PX4 flavour over real UDP, exactly as it
+C++ library in-process) flies the PX4 flavor over real UDP, exactly as it
 would fly PX4 SITL: udpin://0.0.0.0:PORT, health, arm, takeoff, offboard
 position setpoints, land.
 
@@ -20,7 +20,7 @@ from mavsdk.plugins.action import Action  # noqa: E402
 from mavsdk.plugins.offboard import Offboard, PositionNedYaw  # noqa: E402
 from mavsdk.plugins.telemetry import FlightMode, Telemetry  # noqa: E402
 
-from companion.frames import GeoOrigin  # noqa: E402
+from companion.core.frames import GeoOrigin  # noqa: E402
 from sim.server import SimServer, parse_endpoint  # noqa: E402
 from sim.world import World  # noqa: E402
 from tests.net import free_udp_port, wait_for  # noqa: E402

@@ -1,5 +1,5 @@
 """Conformance with a real client: pymavlink's mavutil connection flies both
-flavours over real UDP, the way a DroneKit/pymavlink script flies PX4 or
+flavors over real UDP, the way a DroneKit/pymavlink script flies PX4 or
 ArduPilot SITL.
 
 REAL UDP, SLOW-ish (a few seconds wall each): the sim runs at 10x in a thread
@@ -14,7 +14,7 @@ import time
 import pytest
 from pymavlink import mavutil
 
-from companion.frames import GeoOrigin
+from companion.core.frames import GeoOrigin
 from sim.server import SimServer, parse_endpoint
 from sim.world import World
 from tests.net import free_udp_port

@@ -5,11 +5,11 @@ import math
 
 import pytest
 
-from companion.errors import InvalidInput
-from sim.controller import MOTORS_OFF, Controller, ControllerParams, ControlTarget, mix
-from sim.dynamics import QuadState, rotor_torques, step
-from sim.vehicle import default_vehicle
-from sim.wind import Wind
+from companion.core.errors import InvalidInput
+from sim.physics.controller import MOTORS_OFF, Controller, ControllerParams, ControlTarget, mix
+from sim.physics.dynamics import QuadState, rotor_torques, step
+from sim.physics.vehicle import default_vehicle
+from sim.physics.wind import Wind
 
 DT = 1.0 / 250.0
 X500 = default_vehicle()

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from companion.animal_specs import AnimalSpec, WaypointWalk
-from companion.animals import AnimalField
-from companion.errors import InvalidInput
+from companion.animals.specs import AnimalSpec, WaypointWalk
+from companion.animals.field import AnimalField
+from companion.core.errors import InvalidInput
 from sim.detector import Detector, DetectorParams
 
 DT = 0.01

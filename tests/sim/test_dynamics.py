@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from companion.errors import InvalidInput
-from sim.controller import Controller, ControlTarget
-from sim.dynamics import QuadState, rotor_torques, step
-from sim.vehicle import default_vehicle
+from companion.core.errors import InvalidInput
+from sim.physics.controller import Controller, ControlTarget
+from sim.physics.dynamics import QuadState, rotor_torques, step
+from sim.physics.vehicle import default_vehicle
 
 DT = 1.0 / 250.0
 X500 = default_vehicle()
@@ -33,7 +33,7 @@ def hover_commands(params=X500):
 
 
 def rotation_ned_from_euler(roll, pitch, yaw):
-    """Body FRD -> NED, ZYX Euler (independent of sim.dynamics' code)."""
+    """Body FRD -> NED, ZYX Euler (independent of sim.physics.dynamics' code)."""
     cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
                               math.sin(pitch), math.cos(yaw), math.sin(yaw))
     rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -257,7 +257,7 @@ def test_state_helpers_report_units_in_their_names():
 def test_the_physics_core_loads_no_file_reader_socket_or_mavlink():
     # dynamics, controller and wind stay pure: not even their imports pull in I/O
     # (numpy itself brings `time` and `threading`, which is why those are not listed).
-    code = ("import sys, sim.dynamics, sim.controller, sim.wind; "
+    code = ("import sys, sim.physics.dynamics, sim.physics.controller, sim.physics.wind; "
             "print(sorted(m for m in ('yaml', 'socket', 'pymavlink', 'asyncio', 'select') "
             "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

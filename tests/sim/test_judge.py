@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from companion.animal_specs import AnimalSpec, WaypointWalk
-from companion.animals import AnimalField
-from companion.configfile import load_species
+from companion.animals.specs import AnimalSpec, WaypointWalk
+from companion.animals.field import AnimalField
+from companion.configfiles.reader import load_species
 from sim.judge import DESCENDING, TOO_FAST, Judge
 
 DT = 1 / 250

@@ -1,17 +1,17 @@
-"""Flight modes, arming and failsafes of both flavours, as pure state machines
-(sim.modes). Given a vehicle state and a clock, When a request or time passes,
+"""Flight modes, arming and failsafes of both flavors, as pure state machines
+(sim.autopilot.modes). Given a vehicle state and a clock, When a request or time passes,
 Then the decision and the mode are what the real firmware does."""
 
 import math
 
 import pytest
 
-from sim.dynamics import QuadState
-from sim.controller import ControlTarget
-from sim.ardupilot_modes import ArduCopterLogic
-from sim.modes import ACCEPTED, FAILED, TEMPORARILY_REJECTED, Mode
-from sim.px4_modes import Px4Logic
-from sim.params import params_for
+from sim.physics.dynamics import QuadState
+from sim.physics.controller import ControlTarget
+from sim.autopilot.ardupilot import ArduCopterLogic
+from sim.autopilot.modes import ACCEPTED, FAILED, TEMPORARILY_REJECTED, Mode
+from sim.autopilot.px4 import Px4Logic
+from sim.autopilot.params import params_for
 
 GROUND = QuadState.landed()
 AIR = QuadState(north_m=5.0, east_m=3.0, down_m=-20.0)   # hovering 20 m up, not on ground

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from companion.configfile import load_species
+from companion.configfiles.reader import load_species
 from sim.judge import Judge
 from sim.report import ReportBuilder
 

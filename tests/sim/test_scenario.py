@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
-from companion.animal_specs import Herd, RandomWalk
-from companion.animals import AnimalField
-from companion.configfile import load_species
-from companion.errors import ConfigError, NoPath
-from companion.search import astar
+from companion.animals.specs import Herd, RandomWalk
+from companion.animals.field import AnimalField
+from companion.configfiles.reader import load_species
+from companion.core.errors import ConfigError, NoPath
+from companion.core.search import astar
 from sim.scenario import (default_scenario_path, load_scenario, scenario_from_mapping, scenarios_dir)
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from companion.frames import GeoOrigin
+from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
 from sim.server import SimServer, parse_endpoint

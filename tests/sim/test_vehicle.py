@@ -4,8 +4,8 @@ import dataclasses
 
 import pytest
 
-from companion.errors import ConfigError, InvalidInput
-from sim.vehicle import default_vehicle, default_vehicle_path, load_vehicle
+from companion.core.errors import ConfigError, InvalidInput
+from sim.physics.vehicle import default_vehicle, default_vehicle_path, load_vehicle
 
 GOOD = """\
 name: test_quad

@@ -5,8 +5,8 @@ import statistics
 
 import pytest
 
-from companion.errors import InvalidInput
-from sim.wind import VERTICAL_SIGMA_RATIO, Wind
+from companion.core.errors import InvalidInput
+from sim.physics.wind import VERTICAL_SIGMA_RATIO, Wind
 
 
 def samples(wind, seconds=2000.0, dt=0.1):

@@ -7,7 +7,7 @@ import random
 
 import pytest
 
-from companion.frames import GeoOrigin
+from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
 from sim.scenario import scenario_from_mapping
@@ -290,7 +290,7 @@ def test_ardupilot_rtl_climbs_to_rtl_alt_returns_home_lands_and_disarms():
 
 from hypothesis import given, settings, strategies as st  # noqa: E402
 
-from companion.configfile import load_species  # noqa: E402
+from companion.configfiles.reader import load_species  # noqa: E402
 
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
                    st.sampled_from([0.0, 1.0, -1.0, 21196.0, 4.0, 6.0, 1e30]))

@@ -1,5 +1,5 @@
 """Real UDP: the SITL (`python -m sim`) and the daemon (`companion run`) as
-SEPARATE processes over loopback, PX4 flavour, on random free ports, both
+SEPARATE processes over loopback, PX4 flavor, on random free ports, both
 clocks at SPEED x real time. The companion arms, takes off, flies the short
 survey of tests/data (a 150 m line, one resting koala tracked 140 m off it) and holds; SIGTERM
 then stops it cleanly: it hands the vehicle to the autopilot's own hold (no

@@ -1,4 +1,4 @@
-/* A plain C A* of companion.search's model, the benchmark's compiled peer.
+/* A plain C A* of companion.core.search's model, the benchmark's compiled peer.
  *
  * Written the way one would write it without tuning: arrays allocated and
  * initialised per call, a binary heap with lazy deletion, bounds checks in the

@@ -1,0 +1,282 @@
+"""`companion demo`: the whole system on one machine, no hardware.
+
+    companion demo [--scenario S.yaml] [--flavor px4|ardupilot] [--report out.json]
+                   [--png out.png] [--classic] [--lockstep | --udp] [--speed K]
+                   [--config C.yaml] [--time-limit S] [--record F.tlog | --no-record]
+
+Two ways to fly, the same node and the same MAVLink bytes:
+
+* `--udp` (the default): two processes over UDP loopback, as on a vehicle:
+  the SITL (`python -m sim`, a subprocess sending to a free local port at
+  K x real time, default 8) and the companion (companion.runtime.daemon.Daemon in
+  this process, the daemon `companion run` starts, its clock also at K x).
+  The default scenario (~640 s of flight) takes about 85 s.
+* `--lockstep`: the SITL and the companion stepped together in one process
+  through an in-memory byte pipe (`python -m companion.app.lockstep_demo`, run as a
+  subprocess because the companion package never imports sim): as fast as
+  the CPU allows (~35 s), deterministic, no wall-clock deadlines.
+
+Over UDP both processes keep wall-clock deadlines: the companion replans
+after each setpoint has gone out (Node.replan_if_due), so a plan never
+delays the stream, but at K x each wall millisecond is K ms of sim time.
+8 x keeps the stream at ~20 Hz of companion time with margin on a loaded
+2-core machine (measured: 19.4-20.0 Hz, no failsafe, with the lockstep
+tests running beside it); much beyond ~10 x a busy machine lets PX4's
+offboard-loss failsafe fire, exactly as a real PX4 would.
+
+It flies configs/scenarios/default.yaml unless told otherwise (the
+scenario's mission replaces the config's), shows progress on stderr (phase,
+waypoint k/N, closest approach so far vs keep-out, time), writes the JSON
+report (companion.reports.demo_report: the SITL's ground truth plus the companion's
+part) and the map PNG, and prints a summary table. `--classic` plans with
+n = 0 (the paper's classic A*): animals get disturbed, which is the paper's
+point. Exit code 0 when the mission completed, 1 when it did not.
+
+Every MAVLink packet in and out is recorded to `--record F.tlog` (default
+demo.tlog beside the report: out/demo.tlog), either way: lockstep records
+through companion.app.lockstep.fly(record_to=...), and over UDP the daemon's own
+recorder writes into F's directory and the file is renamed to F when the
+run ends. The config the companion flew goes beside it (F.config.yaml), and
+the last line printed is the command that replays the flight through the
+companion's core and checks that every setpoint comes out identical:
+
+    companion replay out/demo.tlog --config configs/default.yaml
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import logging
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from companion.core.config import config_from_mapping
+from companion.configfiles.reader import load_yaml
+from companion.runtime.daemon import Daemon
+from companion.reports.demo_report import (build_report, draw_map, flown_config_path, replay_command, summary_table,
+                                   write_flown_config, write_report)
+from companion.core.errors import ConfigError, InvalidInput
+from companion.reports.flight_monitor import FlightMonitor
+from companion.cli.run import DEFAULT_CONFIG, load
+
+log = logging.getLogger(__name__)
+
+HELP = "fly the demo scenario (SITL + companion over UDP loopback, or --lockstep in one process): progress, report, map"
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_SCENARIO = ROOT / "configs" / "scenarios" / "default.yaml"
+DEFAULT_SPEED = 8.0           # x real time over UDP (see the module docstring)
+PROGRESS_EVERY_S = 2.0         # wall clock
+SIM_START_TIMEOUT_S = 20.0     # wall clock: the SITL process must speak by then
+SIM_STOP_TIMEOUT_S = 10.0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, help="SITL scenario YAML "
+                        "(default configs/scenarios/default.yaml); its mission is flown")
+    parser.add_argument("--flavor", choices=("px4", "ardupilot"), help="autopilot flavor (default: the scenario's)")
+    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="companion config "
+                        "(default configs/default.yaml); the scenario's mission replaces its mission")
+    parser.add_argument("--report", type=Path, default=Path("out/demo_report.json"),
+                        help="JSON report (default out/demo_report.json)")
+    parser.add_argument("--png", type=Path, default=Path("out/demo_map.png"), help="map PNG (default out/demo_map.png)")
+    parser.add_argument("--classic", action="store_true", help="plan with n = 0 (classic A*, no keep-outs)")
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--lockstep", dest="udp", action="store_false",
+                      help="one process, SITL and companion stepped together")
+    mode.add_argument("--udp", dest="udp", action="store_true",
+                      help="two processes over UDP loopback: `python -m sim` and the companion daemon "
+                           "(the default)")
+    parser.set_defaults(udp=True)
+    parser.add_argument("--speed", type=float, default=DEFAULT_SPEED, metavar="K",
+                        help=f"--udp: run SITL and companion at K x real time (default {DEFAULT_SPEED:g}); "
+                             "lockstep runs as fast as it can")
+    parser.add_argument("--time-limit", type=float, metavar="S", help="sim seconds (default: the scenario's)")
+    record = parser.add_mutually_exclusive_group()
+    record.add_argument("--record", type=Path, metavar="F.tlog",
+                        help="record every packet in and out (default: demo.tlog beside the report); "
+                             "the flown config goes to F.config.yaml")
+    record.add_argument("--no-record", action="store_true", help="record nothing")
+
+
+def record_path(args: argparse.Namespace) -> Path | None:
+    """The demo's tlog: --record, else demo.tlog beside the report."""
+    if getattr(args, "no_record", False):
+        return None
+    record = getattr(args, "record", None)
+    return record if record is not None else args.report.parent / "demo.tlog"
+
+
+def run(args: argparse.Namespace) -> int:
+    # Fail fast, naming file and key, whichever way it flies.
+    scenario_info(args.scenario)
+    load(args.config)
+    record = record_path(args)
+    if record is not None and record.suffix != ".tlog":
+        raise InvalidInput("--record", str(record), "must name a .tlog file")
+    if args.udp:
+        return run_udp(args)
+    return run_lockstep(args)
+
+
+# ---- one process ---------------------------------------------------------------
+
+def run_lockstep(args: argparse.Namespace) -> int:
+    cmd = [sys.executable, "-m", "companion.app.lockstep_demo", "--scenario", str(args.scenario),
+           "--config", str(args.config), "--report", str(args.report), "--png", str(args.png)]
+    if args.flavor:
+        cmd += ["--flavor", args.flavor]
+    if args.classic:
+        cmd.append("--classic")
+    if args.time_limit is not None:
+        cmd += ["--time-limit", str(args.time_limit)]
+    record = record_path(args)
+    if record is not None:
+        cmd += ["--record", str(record)]
+    if getattr(args, "verbose", 0):
+        cmd += ["--log-level", "INFO" if args.verbose == 1 else "DEBUG"]
+    code = subprocess.call(cmd)
+    if code == 2:
+        raise InvalidInput("--scenario/--config", f"{args.scenario}, {args.config}",
+                           "rejected by companion.app.lockstep_demo (see the line above)")
+    return code
+
+
+# ---- two processes over UDP -------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioInfo:
+    flavor: str
+    time_limit_s: float
+    mission: object            # companion.core.config.MissionConfig
+
+
+def scenario_info(path: Path) -> ScenarioInfo:
+    """What the companion needs from a SITL scenario file (the SITL validates
+    the rest): its flavor, time limit and mission (the companion's own
+    MissionConfig schema, so errors name the file and key)."""
+    data = load_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(str(path), "", "a scenario must be a mapping")
+    if "mission" not in data:
+        raise ConfigError(str(path), "mission", "the demo needs the scenario's mission block")
+    mission = config_from_mapping({"mission": data["mission"]}, file=str(path)).mission
+    flavor = data.get("flavor", "px4")
+    if flavor not in ("px4", "ardupilot"):
+        raise ConfigError(str(path), "flavor", f"must be px4 or ardupilot, got {flavor!r}")
+    limit = data.get("time_limit_s", 900)
+    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
+        raise ConfigError(str(path), "time_limit_s", f"must be a number > 0, got {limit!r}")
+    return ScenarioInfo(flavor, float(limit), mission)
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def run_udp(args: argparse.Namespace) -> int:
+    if not (args.speed > 0 and args.speed <= 50):
+        raise InvalidInput("--speed", args.speed, "must be in (0, 50] (both processes keep up to ~10-20x)")
+    info = scenario_info(args.scenario)
+    base, species = load(args.config)
+    if not getattr(args, "verbose", 0):
+        # The progress line carries phase and safety state; -v shows every log line.
+        logging.getLogger("companion").setLevel(logging.ERROR)
+    config = dataclasses.replace(base, mission=info.mission)
+    if args.classic:
+        config = dataclasses.replace(config, planner=dataclasses.replace(config.planner, classic=True))
+    flavor = args.flavor or info.flavor
+    limit_s = args.time_limit if args.time_limit is not None else info.time_limit_s
+    port = free_udp_port()
+    record = record_path(args)
+    if record is None:
+        config = dataclasses.replace(config, recording=dataclasses.replace(config.recording, enabled=False))
+    args.report.parent.mkdir(parents=True, exist_ok=True)
+    log_dir = None
+    if record is not None:
+        record.parent.mkdir(parents=True, exist_ok=True)
+        log_dir = str(record.parent)
+    monitor = FlightMonitor(species)
+    state = {"next_print": time.monotonic() + PROGRESS_EVERY_S, "next_poll": 0.0, "sim": None}
+
+    def observer(node, now) -> None:
+        monitor.observe(node, now)
+        wall = time.monotonic()
+        if wall >= state["next_print"]:
+            print(f"[demo udp {args.speed:g}x] {monitor.progress_text()}", file=sys.stderr, flush=True)
+            state["next_print"] = wall + PROGRESS_EVERY_S
+        if wall >= state["next_poll"]:
+            state["next_poll"] = wall + 0.5
+            sim = state["sim"]
+            if sim is not None and sim.poll() is not None:
+                log.error("the SITL process exited (code %s)", sim.returncode)
+                daemon.request_stop()
+            if node.heartbeat is None and wall - started > SIM_START_TIMEOUT_S:
+                log.error("no autopilot HEARTBEAT within %.0f s", SIM_START_TIMEOUT_S)
+                daemon.request_stop()
+
+    # The companion listens first, so the SITL's first packets are not lost.
+    daemon = Daemon(config, species, autopilot=f"udpin:127.0.0.1:{port}", detectors=(),
+                    log_dir=log_dir, speed=args.speed, observer=observer, exit_when_done=True)
+    with tempfile.TemporaryDirectory(prefix="demo-sim-") as tmp:
+        sim_report = Path(tmp) / "sim_report.json"
+        sim_log = Path(tmp) / "sim.log"
+        cmd = [sys.executable, "-m", "sim", "--scenario", str(args.scenario), "--flavor", flavor,
+               "--speed", f"{args.speed:g}", "--endpoint", f"udpout:127.0.0.1:{port}",
+               "--report", str(sim_report), "--duration", f"{limit_s:g}", "--log-level", "WARNING"]
+        started = time.monotonic()
+        with open(sim_log, "wb") as sim_err:
+            sim = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=sim_err)
+            state["sim"] = sim
+            print(f"demo: SITL ({flavor}, {args.speed:g}x) -> udp 127.0.0.1:{port} -> companion "
+                  f"(pid {sim.pid}); recording to {record or 'nothing'}", file=sys.stderr)
+            try:
+                daemon.run(duration_s=limit_s + 30.0)
+            finally:
+                _stop(sim)
+        wall_s = time.monotonic() - started
+        if not sim_report.exists():
+            text = sim_log.read_text(errors="replace").strip()
+            raise InvalidInput("sim", " ".join(cmd), f"the SITL wrote no report: {text[-500:] or 'no output'}")
+        ground_truth = json.loads(sim_report.read_text())
+    replay = {}
+    if record is not None and daemon.recorder is not None and daemon.recorder.path.exists():
+        os.replace(daemon.recorder.path, record)     # the daemon names its log by start time
+        written = write_flown_config(config, flown_config_path(record), tlog=record, scenario=args.scenario)
+        replay = {"tlog": str(record), "flown_config": str(written),
+                  "replay_command": replay_command(record, args.config if config == base else written)}
+    report = build_report(ground_truth, monitor.companion_part(), mode="udp", speed_x=args.speed,
+                          scenario_file=str(args.scenario), classic=args.classic, wall_time_s=round(wall_s, 2),
+                          udp_port=port, loop_latency_ms=_latency_ms(daemon), **replay)
+    write_report(report, args.report)
+    draw_map(report, args.png)
+    print(summary_table(report))
+    print(f"  report {args.report}, map {args.png}  ({wall_s:.1f} s wall)")
+    if replay:
+        print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
+    return 0 if report["mission_complete"] else 1
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    """SIGTERM the SITL (it writes its report on the way out), then wait."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(SIM_STOP_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _latency_ms(daemon: Daemon) -> dict:
+    from companion.reports.flight_monitor import percentiles
+    return percentiles([1e3 * s for s in daemon.step_latency_s])

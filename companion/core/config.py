@@ -1,0 +1,521 @@
+"""The companion's configuration: frozen dataclasses, validated once.
+
+`load_config(path)` reads a YAML file (an empty file is a valid config: every
+field has a default) and returns a `CompanionConfig`. Every problem is a
+`ConfigError(file, dotted.key, why)`: an unknown key (a typo), a wrong type, a
+value out of range. `config_from_mapping(data, file)` does the same for an
+already parsed mapping (tests, scenarios that embed a config).
+
+Sections (units are in the names):
+
+* ``link``      MAVLink connections, component ids and MAVLink 2 signing.
+* ``planner``   grid, footprint, search mode, prediction horizon, margins,
+                cost band, replan rate, classic (n = 0) mode, static zones.
+* ``guidance``  cruise speed, look-ahead, speed / climb limits, yaw mode,
+                the geofence box.
+* ``safety``    telemetry timeout, climb/descent stand-off from animals.
+* ``stream``    setpoint rate (default 20 Hz, never below 5 Hz).
+* ``tracks``    track timeout, plausible speeds, material-change thresholds.
+* ``mission``   take-off altitude, survey waypoints, final action.
+* ``recording`` where the .tlog goes.
+
+The dataclasses are plain values; the pure core (planner, guidance, safety,
+node) takes them as arguments and never reads files.
+
+MAVLink 2 signing (https://mavlink.io/en/guide/message_signing.html):
+``link.signing_key_file`` names a file holding the 32-byte secret shared with
+the autopilot (and detectors), either the raw 32 bytes or 64 hex characters;
+a relative path is relative to the config file. With a key, every packet the
+companion sends is signed with ``link.signing_link_id`` and unsigned packets
+are rejected (and counted) unless ``link.accept_unsigned`` is true; a packet
+signed with another key is always rejected. `load_config` reads the key once
+to fail at start (file and key named) and stores the resolved path;
+`read_signing_key(path)` returns the secret (the daemon calls it).
+"""
+
+from __future__ import annotations
+
+import collections.abc
+import dataclasses
+import logging
+import math
+import stat
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, Mapping
+
+from companion.core.errors import ConfigError, InvalidInput
+
+log = logging.getLogger(__name__)
+
+# MAVLink component ids (common.xml MAV_COMPONENT): MAV_COMP_ID_AUTOPILOT1 = 1,
+# MAV_COMP_ID_CAMERA = 100, MAV_COMP_ID_ONBOARD_COMPUTER = 191,
+# MAV_COMP_ID_ONBOARD_COMPUTER2 = 192, MAV_COMP_ID_OBSTACLE_AVOIDANCE = 196
+# (checked against pymavlink 2.4.50's generated common dialect).
+MAV_COMP_ID_AUTOPILOT1 = 1
+MAV_COMP_ID_CAMERA = 100
+MAV_COMP_ID_ONBOARD_COMPUTER = 191
+MAV_COMP_ID_ONBOARD_COMPUTER2 = 192
+MAV_COMP_ID_OBSTACLE_AVOIDANCE = 196
+
+MIN_SETPOINT_RATE_HZ = 5.0   # PX4 leaves OFFBOARD below 2 Hz; keep a wide margin
+
+
+def _positive(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value > 0):
+        raise InvalidInput(name, value, "must be a finite number > 0")
+
+
+def _non_negative(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value >= 0):
+        raise InvalidInput(name, value, "must be a finite number >= 0")
+
+
+def _component_id(name: str, value: int) -> None:
+    if not 1 <= value <= 255:
+        raise InvalidInput(name, value, "must be a MAVLink component id in 1..255")
+
+
+@dataclass(frozen=True)
+class LinkConfig:
+    """MAVLink connections (pymavlink connection strings) and ids.
+
+    The companion sends its HEARTBEAT as `component_id` (191 =
+    MAV_COMP_ID_ONBOARD_COMPUTER) of `system_id` (the vehicle's system: a
+    companion shares its autopilot's system id). ANIMAL_TRACK is accepted
+    only from `detector_component_ids`, on the autopilot link and on every
+    `detectors` link.
+
+    `signing_key_file` (None: no signing) is the MAVLink 2 signing secret,
+    32 raw bytes or 64 hex characters; outgoing packets are signed with
+    `signing_link_id`; unsigned incoming packets are dropped and counted
+    unless `accept_unsigned` (RADIO_STATUS, which radios inject unsigned,
+    always passes)."""
+    autopilot: str = "udpin:0.0.0.0:14540"
+    detectors: tuple[str, ...] = ()
+    system_id: int = 1
+    component_id: int = MAV_COMP_ID_ONBOARD_COMPUTER
+    autopilot_component_id: int = MAV_COMP_ID_AUTOPILOT1
+    detector_component_ids: tuple[int, ...] = (MAV_COMP_ID_CAMERA, MAV_COMP_ID_ONBOARD_COMPUTER2,
+                                               MAV_COMP_ID_OBSTACLE_AVOIDANCE)
+    heartbeat_hz: float = 1.0
+    signing_key_file: str | None = None
+    signing_link_id: int = 0
+    accept_unsigned: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.autopilot.strip():
+            raise InvalidInput("autopilot", self.autopilot, "must be a pymavlink connection string")
+        if not 1 <= self.system_id <= 255:
+            raise InvalidInput("system_id", self.system_id, "must be in 1..255")
+        _component_id("component_id", self.component_id)
+        _component_id("autopilot_component_id", self.autopilot_component_id)
+        for cid in self.detector_component_ids:
+            _component_id("detector_component_ids", cid)
+        _positive("heartbeat_hz", self.heartbeat_hz)
+        if self.signing_key_file is not None and not self.signing_key_file.strip():
+            raise InvalidInput("signing_key_file", self.signing_key_file, "must be a file path (or null: no signing)")
+        if not 0 <= self.signing_link_id <= 255:
+            raise InvalidInput("signing_link_id", self.signing_link_id, "must be a MAVLink link id in 0..255")
+
+
+@dataclass(frozen=True)
+class StaticZone:
+    """A static no-go area in local NED: a circle (radius_m > 0) about
+    (north_m, east_m), or a box when the four *_min/_max fields are set."""
+    name: str = ""
+    north_m: float = 0.0
+    east_m: float = 0.0
+    radius_m: float = 0.0
+    north_min_m: float | None = None
+    north_max_m: float | None = None
+    east_min_m: float | None = None
+    east_max_m: float | None = None
+
+    def __post_init__(self) -> None:
+        box = (self.north_min_m, self.north_max_m, self.east_min_m, self.east_max_m)
+        if any(v is not None for v in box):
+            if any(v is None for v in box):
+                raise InvalidInput("north_min_m", box, "a box needs all of north_min_m, north_max_m, "
+                                   "east_min_m, east_max_m")
+            if not (self.north_min_m < self.north_max_m and self.east_min_m < self.east_max_m):
+                raise InvalidInput("north_min_m", box, "box minimum must be below its maximum")
+        else:
+            _positive("radius_m", self.radius_m)
+
+    @property
+    def is_box(self) -> bool:
+        return self.north_min_m is not None
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """The planning grid and the keep-out model (see companion.core.planner).
+
+    The grid is a window around the vehicle and the goal, padded by
+    `window_margin_m`, clipped to the geofence and at most
+    `max_window_cells` on a side (a farther goal is approached through the
+    window's edge). Each animal blocks a disc of its species' keep-out at the
+    flight height + `sigma_scale` × its position sigma + the stopping
+    distance at cruise speed (v² / (2 × `max_decel_m_s2`)) + `margin_m`,
+    swept along its predicted track over `horizon_s` (a walking animal: as
+    long as the drone needs to cross its caution ring, up to `max_horizon_s`). `classic: true` is the
+    paper's classic A* (n = 0): every animal blocks only its own cell."""
+    cell_m: float = 2.0          # 2 % of the smallest alert radius (50 m), GPS-class accuracy; 4x cheaper than 1 m
+    window_margin_m: float = 250.0
+    max_window_cells: int = 1000
+    footprint: Literal["disk", "diamond", "cross"] = "disk"
+    mode: Literal["octile", "paper"] = "octile"
+    horizon_s: float = 20.0
+    max_horizon_s: float = 300.0
+    margin_m: float = 5.0
+    sigma_scale: float = 2.0
+    max_decel_m_s2: float = 2.0
+    group_link_m: float = 30.0
+    cost_band: bool = False
+    cost_band_m: float = 30.0
+    cost_band_weight: float = 2.0
+    replan_hz: float = 10.0
+    classic: bool = False
+    static_zones: tuple[StaticZone, ...] = ()
+
+    def __post_init__(self) -> None:
+        _positive("cell_m", self.cell_m)
+        _non_negative("window_margin_m", self.window_margin_m)
+        if self.max_window_cells < 8:
+            raise InvalidInput("max_window_cells", self.max_window_cells, "must be >= 8")
+        for name in ("horizon_s", "max_horizon_s", "margin_m", "sigma_scale", "group_link_m", "cost_band_m",
+                     "cost_band_weight"):
+            _non_negative(name, getattr(self, name))
+        _positive("max_decel_m_s2", self.max_decel_m_s2)
+        _positive("replan_hz", self.replan_hz)
+
+
+@dataclass(frozen=True)
+class GeofenceConfig:
+    """A box in local NED that no setpoint leaves; altitudes are metres above
+    the EKF origin (up positive). Outside the box is blocked for the planner."""
+    enabled: bool = True
+    north_min_m: float = -1000.0
+    north_max_m: float = 1000.0
+    east_min_m: float = -1000.0
+    east_max_m: float = 1000.0
+    altitude_min_m: float = 0.0
+    altitude_max_m: float = 120.0
+
+    def __post_init__(self) -> None:
+        for name in ("north_min_m", "north_max_m", "east_min_m", "east_max_m",
+                     "altitude_min_m", "altitude_max_m"):
+            if not math.isfinite(getattr(self, name)):
+                raise InvalidInput(name, getattr(self, name), "must be finite")
+        for lo, hi in (("north_min_m", "north_max_m"), ("east_min_m", "east_max_m"),
+                       ("altitude_min_m", "altitude_max_m")):
+            if getattr(self, lo) >= getattr(self, hi):
+                raise InvalidInput(lo, getattr(self, lo), f"must be below {hi} ({getattr(self, hi)})")
+
+
+@dataclass(frozen=True)
+class GuidanceConfig:
+    """Plan + vehicle state -> setpoint (see companion.core.guidance)."""
+    cruise_speed_m_s: float = 5.0
+    max_speed_m_s: float = 8.0
+    lookahead_m: float = 10.0
+    lead_time_s: float = 0.1
+    acceptance_radius_m: float = 2.0
+    approach_speed_fraction: float = 0.7
+    ring_memory_s: float = 3.0
+    max_accel_m_s2: float = 1.5
+    max_climb_m_s: float = 2.0
+    max_descent_m_s: float = 1.0
+    altitude_tolerance_m: float = 0.5
+    yaw_mode: Literal["along_track", "toward_animal"] = "along_track"
+    max_yaw_rate_deg_s: float = 45.0
+    geofence: GeofenceConfig = field(default_factory=GeofenceConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("cruise_speed_m_s", "max_speed_m_s", "lookahead_m", "acceptance_radius_m",
+                     "max_accel_m_s2", "max_climb_m_s", "max_descent_m_s", "max_yaw_rate_deg_s"):
+            _positive(name, getattr(self, name))
+        _non_negative("lead_time_s", self.lead_time_s)
+        _non_negative("ring_memory_s", self.ring_memory_s)
+        if not 0 < self.approach_speed_fraction <= 1:
+            raise InvalidInput("approach_speed_fraction", self.approach_speed_fraction, "must be in (0, 1]")
+        _non_negative("altitude_tolerance_m", self.altitude_tolerance_m)
+        if self.cruise_speed_m_s > self.max_speed_m_s:
+            raise InvalidInput("cruise_speed_m_s", self.cruise_speed_m_s,
+                               f"must not exceed max_speed_m_s ({self.max_speed_m_s})")
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """Thresholds of companion.core.safety's decision table."""
+    telemetry_timeout_s: float = 0.5
+    climb_descent_standoff_m: float = 100.0
+    plan_timeout_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        _positive("telemetry_timeout_s", self.telemetry_timeout_s)
+        _non_negative("climb_descent_standoff_m", self.climb_descent_standoff_m)
+        _positive("plan_timeout_s", self.plan_timeout_s)
+
+
+@dataclass(frozen=True)
+class StreamConfig:
+    """The setpoint stream: sent every tick whether or not a replan happened."""
+    setpoint_rate_hz: float = 20.0
+    offboard_warmup_s: float = 1.0    # PX4: stream this long before requesting OFFBOARD
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.setpoint_rate_hz) and self.setpoint_rate_hz >= MIN_SETPOINT_RATE_HZ):
+            raise InvalidInput("setpoint_rate_hz", self.setpoint_rate_hz,
+                               f"must be >= {MIN_SETPOINT_RATE_HZ} Hz")
+        _non_negative("offboard_warmup_s", self.offboard_warmup_s)
+
+
+@dataclass(frozen=True)
+class TracksConfig:
+    """Validation and lifetime of animal tracks (see companion.core.tracks)."""
+    track_timeout_s: float = 20.0
+    max_speed_m_s: float = 30.0
+    species_max_speed_m_s: Mapping[str, float] = field(default_factory=dict)
+    max_position_sigma_m: float = 200.0
+    max_range_m: float = 50_000.0
+    max_future_s: float = 1.0
+    sigma_growth_m_s: float = 0.5
+    replan_move_m: float = 5.0
+    replan_velocity_m_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        _positive("track_timeout_s", self.track_timeout_s)
+        _positive("max_speed_m_s", self.max_speed_m_s)
+        for name, speed in self.species_max_speed_m_s.items():
+            _positive(f"species_max_speed_m_s.{name}", speed)
+        # A plain dict copy: picklable and deep-copyable (a mappingproxy is neither).
+        object.__setattr__(self, "species_max_speed_m_s", dict(self.species_max_speed_m_s))
+        for name in ("max_position_sigma_m", "max_range_m"):
+            _positive(name, getattr(self, name))
+        for name in ("max_future_s", "sigma_growth_m_s", "replan_move_m", "replan_velocity_m_s"):
+            _non_negative(name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A survey waypoint: local NED metres (north_m, east_m) or geodetic
+    (lat_deg, lon_deg, converted about GPS_GLOBAL_ORIGIN / HOME by the node).
+    `altitude_m` is above the EKF origin; None = the mission's takeoff_alt_m."""
+    north_m: float | None = None
+    east_m: float | None = None
+    lat_deg: float | None = None
+    lon_deg: float | None = None
+    altitude_m: float | None = None
+
+    def __post_init__(self) -> None:
+        local = self.north_m is not None or self.east_m is not None
+        geo = self.lat_deg is not None or self.lon_deg is not None
+        if local == geo:
+            raise InvalidInput("north_m", (self.north_m, self.east_m, self.lat_deg, self.lon_deg),
+                               "give either north_m and east_m or lat_deg and lon_deg")
+        pair = (self.north_m, self.east_m) if local else (self.lat_deg, self.lon_deg)
+        if any(v is None or not math.isfinite(v) for v in pair):
+            raise InvalidInput("north_m" if local else "lat_deg", pair, "both coordinates, finite")
+        if geo and not (-90 <= self.lat_deg <= 90 and -180 <= self.lon_deg <= 180):
+            raise InvalidInput("lat_deg", pair, "latitude in [-90, 90], longitude in [-180, 180]")
+        if self.altitude_m is not None:
+            _positive("altitude_m", self.altitude_m)
+
+    @property
+    def is_local(self) -> bool:
+        return self.north_m is not None
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    """The survey. cruise_speed_m_s / acceptance_radius_m, when set, override
+    the guidance section's values for this mission."""
+    takeoff_alt_m: float = 40.0
+    waypoints: tuple[Waypoint, ...] = ()
+    cruise_speed_m_s: float | None = None
+    acceptance_radius_m: float | None = None
+    final_action: Literal["hold", "land", "rtl"] = "hold"
+    arm_and_takeoff: bool = False
+
+    def __post_init__(self) -> None:
+        _positive("takeoff_alt_m", self.takeoff_alt_m)
+        for name in ("cruise_speed_m_s", "acceptance_radius_m"):
+            if getattr(self, name) is not None:
+                _positive(name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class RecordingConfig:
+    enabled: bool = True
+    log_dir: str = "logs"
+    flush_interval_s: float = 0.5
+
+    def __post_init__(self) -> None:
+        _positive("flush_interval_s", self.flush_interval_s)
+        if self.flush_interval_s > 1.0:
+            raise InvalidInput("flush_interval_s", self.flush_interval_s,
+                               "must be <= 1 s (a crash may lose at most a second)")
+
+
+@dataclass(frozen=True)
+class CompanionConfig:
+    species_file: str | None = None          # None: the repository's configs/species.yaml
+    link: LinkConfig = field(default_factory=LinkConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    stream: StreamConfig = field(default_factory=StreamConfig)
+    tracks: TracksConfig = field(default_factory=TracksConfig)
+    mission: MissionConfig = field(default_factory=MissionConfig)
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
+
+    def __post_init__(self) -> None:
+        speed = self.mission.cruise_speed_m_s
+        if speed is not None and speed > self.guidance.max_speed_m_s:
+            raise InvalidInput("mission.cruise_speed_m_s", speed,
+                               f"must not exceed guidance.max_speed_m_s ({self.guidance.max_speed_m_s})")
+
+    @property
+    def cruise_speed_m_s(self) -> float:
+        """The mission's cruise speed if set, else guidance's."""
+        return self.mission.cruise_speed_m_s or self.guidance.cruise_speed_m_s
+
+    @property
+    def acceptance_radius_m(self) -> float:
+        return self.mission.acceptance_radius_m or self.guidance.acceptance_radius_m
+
+
+# --- loading -----------------------------------------------------------------
+
+def load_config(path: str | Path) -> CompanionConfig:
+    """Read and validate a YAML config; ConfigError names the file and key.
+    A relative `link.signing_key_file` is resolved against the config file's
+    directory, and the key is read once so a bad one fails here."""
+    from companion.configfiles.reader import load_yaml   # the YAML reader is the shell's
+
+    path = Path(path)
+    config = config_from_mapping(load_yaml(path), file=str(path))
+    key_file = config.link.signing_key_file
+    if key_file is not None:
+        resolved = Path(key_file).expanduser()
+        if not resolved.is_absolute():
+            resolved = path.parent / resolved
+        read_signing_key(resolved, file=str(path))
+        config = dataclasses.replace(config, link=dataclasses.replace(config.link, signing_key_file=str(resolved)))
+    return config
+
+
+SIGNING_KEY_BYTES = 32      # MAVLink 2 secret key: 32 bytes (mavlink.io message_signing)
+SIGNING_KEY_KEY = "link.signing_key_file"
+
+
+def read_signing_key(path: str | Path, *, file: str = "<config>", key: str = SIGNING_KEY_KEY) -> bytes:
+    """The 32-byte MAVLink 2 signing secret in `path`: exactly 32 raw bytes,
+    or 64 hex characters (surrounding whitespace allowed). Every problem is a
+    ConfigError(file, key, why) whose why names the key file; the secret
+    itself never appears in a message."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise ConfigError(file, key, f"{path}: no such file") from None
+    except OSError as exc:
+        raise ConfigError(file, key, f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(data) == SIGNING_KEY_BYTES:
+        secret = data
+    else:
+        text = data.strip()
+        try:
+            secret = bytes.fromhex(text.decode("ascii")) if len(text) == 2 * SIGNING_KEY_BYTES else b""
+        except (UnicodeDecodeError, ValueError):
+            secret = b""
+        if len(secret) != SIGNING_KEY_BYTES:
+            raise ConfigError(file, key, f"{path}: holds {len(data)} bytes; the signing key must be "
+                              f"{SIGNING_KEY_BYTES} raw bytes or {2 * SIGNING_KEY_BYTES} hex characters")
+    if not any(secret):
+        # PX4 and ArduPilot read an all-zero key as "signing disabled" (SETUP_SIGNING).
+        raise ConfigError(file, key, f"{path}: an all-zero key means 'signing disabled' to the autopilot")
+    if mode & (stat.S_IRWXG | stat.S_IRWXO):
+        log.warning("signing key %s is readable by other users (chmod 600 it)", path)
+    return secret
+
+
+def config_from_mapping(data: Any, file: str = "<config>") -> CompanionConfig:
+    """Validate a parsed config mapping (None = empty = all defaults)."""
+    if data is None:
+        data = {}
+    return _build(CompanionConfig, data, file, "")
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+def _build(cls: type, data: Any, file: str, prefix: str) -> Any:
+    if not isinstance(data, Mapping):
+        raise ConfigError(file, prefix, f"must be a mapping, got {_kind(data)}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in data.items():
+        if not isinstance(key, str) or key not in fields:
+            raise ConfigError(file, _join(prefix, str(key)),
+                              f"unknown key (expected one of {', '.join(sorted(fields))})")
+        kwargs[key] = _convert(hints[key], value, file, _join(prefix, key))
+    try:
+        return cls(**kwargs)
+    except InvalidInput as exc:
+        key = exc.name if exc.name in fields or "." in exc.name else ""
+        raise ConfigError(file, _join(prefix, key) if key else prefix, f"{exc.why} (got {exc.value!r})") from None
+
+
+def _kind(value: Any) -> str:
+    return "null" if value is None else type(value).__name__
+
+
+def _convert(hint: Any, value: Any, file: str, key: str) -> Any:
+    origin = typing.get_origin(hint)
+    args = typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        (inner,) = [a for a in args if a is not type(None)]
+        return _convert(inner, value, file, key)
+    if dataclasses.is_dataclass(hint):
+        return _build(hint, value, file, key)
+    if origin is Literal:
+        if value not in args:
+            raise ConfigError(file, key, f"must be one of {', '.join(map(str, args))}, got {value!r}")
+        return value
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise ConfigError(file, key, f"must be a list, got {_kind(value)}")
+        return tuple(_convert(args[0], item, file, f"{key}[{i}]") for i, item in enumerate(value))
+    if origin in (Mapping, collections.abc.Mapping):
+        if not isinstance(value, Mapping):
+            raise ConfigError(file, key, f"must be a mapping, got {_kind(value)}")
+        return {str(k): _convert(args[1], v, file, f"{key}.{k}") for k, v in value.items()}
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(file, key, f"must be true or false, got {value!r}")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(file, key, f"must be an integer, got {value!r}")
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(file, key, f"must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(file, key, f"must be finite, got {value!r}")
+        return float(value)
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(file, key, f"must be a string, got {value!r}")
+        return value
+    raise TypeError(f"config field {key} has an unsupported type {hint!r}")  # a bug here, not in the file

@@ -1,0 +1,354 @@
+"""Guidance: a plan and the vehicle's state -> one position/velocity setpoint.
+
+    guidance = Guidance.from_config(config)
+    out = guidance.follow(plan, VehicleState.from_local_position(lp), now)
+    send(out.setpoint)                   # out.arrived / out.waiting for the mission logic
+    send(guidance.hold(vehicle, now))    # when companion.core.safety says hold
+
+Following a path
+----------------
+* The vehicle is projected onto the plan's polyline. The *carrot* is the
+  point `lookahead_m` further along; the velocity feed-forward points from
+  the vehicle at the carrot (pure pursuit), and the position setpoint is the
+  point on the path `speed × lead_time_s` ahead of the projection. The motion
+  is carried by the feed-forward (PX4 and ArduPilot add gain × position error
+  to it), so the position error stays small and the achieved speed stays near
+  the commanded one.
+* Speed = the smallest of: cruise; max_speed_m_s; a braking curve to the
+  path's end (v = sqrt(2 a d)); inside or approaching any animal's caution
+  ring, approach_speed_fraction × its (group's) max approach speed (the
+  fraction leaves room for tracking error and gusts), with a braking curve
+  so the vehicle is already that slow where it enters the ring — a cap on
+  the 3-D speed, climbs included, that stays in force for ring_memory_s
+  after the vehicle was last inside a ring (a track dropped for a moment
+  must not let it speed up beside the animal); and a closing-speed limit
+  toward each keep-out so the vehicle could stop before its edge.
+* The commanded horizontal velocity turns at most max_accel_m_s2 (a replan
+  that flicks the path's direction must not jerk the vehicle into an
+  overshoot), and is then cut to this tick's speed limit, so the limit
+  always holds.
+* Altitude (research/wildlife-approach.md §6(b)2, 4): climbs and descents
+  only when every animal is at least `standoff_m` away horizontally; inside
+  any caution ring, never descend (the table's forbid_descent is true for
+  every seeded species, and the issue asks it for all). Otherwise the
+  altitude is held where it is. Vertical speed is limited by
+  max_climb_m_s / max_descent_m_s.
+* Yaw: `along_track` (the velocity's heading) or `toward_animal` (the
+  nearest predicted animal, e.g. to keep it in the camera), turned at most
+  max_yaw_rate_deg_s (default 45°/s, as PX4's auto-mode yaw-rate limit
+  MPC_YAWRAUTO_MAX, formerly MC_YAWRAUTO_MAX = 45).
+
+Every setpoint leaving this module goes through `clamp`: inside the geofence
+box (a velocity pointing out of the box at its wall is zeroed), horizontal
+and total speed <= max_speed_m_s, vertical speed within the climb/descent
+limits. No clock and no I/O: `now` is an argument. The instance remembers
+its last command (stamped with that `now`), so use one per vehicle and call
+`reset()` when someone else takes over.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from companion.core.config import CompanionConfig, GuidanceConfig
+from companion.core.errors import InvalidInput
+from companion.core.messages import Setpoint
+from companion.core.prediction import AnimalZone
+
+# Below this horizontal speed the heading of the velocity is noise: keep the yaw.
+_MIN_YAW_SPEED_M_S = 0.3
+# A last command older than this is forgotten (the stream stopped; start afresh).
+_TURN_MEMORY_S = 0.5
+
+
+@dataclass(frozen=True)
+class VehicleState:
+    """Where the vehicle is (LOCAL_NED metres, m/s) at `time_s`."""
+    time_s: float
+    north_m: float
+    east_m: float
+    down_m: float
+    v_north_m_s: float = 0.0
+    v_east_m_s: float = 0.0
+    v_down_m_s: float = 0.0
+    yaw_rad: float | None = None
+
+    @classmethod
+    def from_local_position(cls, lp: object, yaw_rad: float | None = None) -> "VehicleState":
+        """From anything with LOCAL_POSITION_NED's fields (companion.core.telemetry.LocalPosition)."""
+        return cls(lp.time_s, lp.north_m, lp.east_m, lp.down_m,  # type: ignore[attr-defined]
+                   lp.v_north_m_s, lp.v_east_m_s, lp.v_down_m_s, yaw_rad)  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True)
+class GuidanceOutput:
+    setpoint: Setpoint
+    speed_limit_m_s: float        # horizontal speed allowed here
+    limited_by: str               # cruise | max_speed | path_end | caution_ring | keep_out
+    distance_to_end_m: float      # along the path, from the vehicle's projection
+    at_end: bool                  # within the acceptance radius of the plan's end
+    arrived: bool                 # at_end and the plan ends at the requested goal
+    waiting: bool                 # at_end but the plan stops short (goal in a zone / beyond the window)
+    altitude_held: bool           # an altitude change was withheld because animals are near
+    nearest_animal_m: float       # horizontal, to the nearest predicted animal (inf: none)
+
+
+class Guidance:
+    """Turns plans into setpoints. Holds a little state, all stamped with
+    the caller's `now`: the last horizontal velocity and yaw it commanded (to
+    limit how fast the command turns) and when it was last inside a caution
+    ring (ring_memory_s).
+
+    `ring_buffer_m` and `sigma_scale` widen each caution ring for the
+    braking curve and the no-descent rule (ring + buffer + sigma_scale ×
+    the track's sigma), so noise in a track's position cannot put the
+    vehicle inside the true ring at speed."""
+
+    def __init__(self, config: GuidanceConfig, *, standoff_m: float = 100.0,
+                 cruise_speed_m_s: float | None = None, acceptance_radius_m: float | None = None,
+                 ring_buffer_m: float = 0.0, sigma_scale: float = 0.0) -> None:
+        self.config = config
+        self.standoff_m = standoff_m
+        self.cruise_speed_m_s = min(cruise_speed_m_s or config.cruise_speed_m_s, config.max_speed_m_s)
+        self.acceptance_radius_m = acceptance_radius_m or config.acceptance_radius_m
+        self.ring_buffer_m = ring_buffer_m
+        self.sigma_scale = sigma_scale
+        self._last: tuple[float, float, float] | None = None   # (time_s, v_north, v_east) commanded
+        self._last_yaw: tuple[float, float] | None = None       # (time_s, yaw_rad) commanded
+        self._ring: tuple[float, float] | None = None           # (time_s, cap) last inside a caution ring
+
+    @classmethod
+    def from_config(cls, config: CompanionConfig) -> "Guidance":
+        return cls(config.guidance, standoff_m=config.safety.climb_descent_standoff_m,
+                   cruise_speed_m_s=config.cruise_speed_m_s, acceptance_radius_m=config.acceptance_radius_m,
+                   ring_buffer_m=config.planner.margin_m, sigma_scale=config.planner.sigma_scale)
+
+    def reset(self) -> None:
+        """Forget the last command (e.g. after the pilot took over)."""
+        self._last = None
+        self._last_yaw = None
+        self._ring = None
+
+    # --- following ---------------------------------------------------------------
+
+    def follow(self, plan: object, vehicle: VehicleState, now: float,
+               zones: Sequence[AnimalZone] | None = None) -> GuidanceOutput:
+        """The setpoint that follows `plan` (a companion.core.planner.Plan) from
+        `vehicle`; `zones` default to the plan's own."""
+        _check_vehicle(vehicle)
+        cfg = self.config
+        zones = plan.zones if zones is None else zones  # type: ignore[attr-defined]
+        waypoints = np.asarray(plan.waypoints_ned, dtype=float)  # type: ignore[attr-defined]
+        pts = waypoints[:, :2]
+        here = np.array([vehicle.north_m, vehicle.east_m])
+        cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T)))) if len(pts) > 1 else np.zeros(1)
+        s0 = _project(pts, cum, here)
+        total = float(cum[-1])
+        remaining = max(total - s0, 0.0)
+        end = pts[-1]
+        dist_end = float(np.hypot(*(end - here)))
+        at_end = dist_end <= self.acceptance_radius_m
+
+        speed, why = self.cruise_speed_m_s, "cruise"
+        if cfg.max_speed_m_s < speed:
+            speed, why = cfg.max_speed_m_s, "max_speed"
+        brake = math.sqrt(2.0 * cfg.max_accel_m_s2 * remaining)
+        if brake < speed:
+            speed, why = brake, "path_end"
+
+        carrot = _point_at(pts, cum, min(s0 + cfg.lookahead_m, total))
+        direction = carrot - here
+        norm = float(np.hypot(*direction))
+        direction = direction / norm if norm > 1e-9 else np.zeros(2)
+
+        nearest = math.inf
+        in_caution_ring = False
+        ring_cap = math.inf     # a 3-D speed cap: the judge of protocol counts climbs too
+        inside_cap = math.inf   # the approach speed of the rings the vehicle is in
+        for z in zones:
+            an, ae = z.position_at(now)
+            to_animal = np.array([an - vehicle.north_m, ae - vehicle.east_m])
+            d = float(np.hypot(*to_animal))
+            nearest = min(nearest, d)
+            ring = z.caution_m + self.ring_buffer_m + self.sigma_scale * z.sigma_at(now)
+            in_caution_ring |= d < ring
+            # Be at the approach speed by the time the ring is reached.
+            approach = z.max_approach_speed_m_s * cfg.approach_speed_fraction
+            if d < ring:
+                inside_cap = min(inside_cap, approach)
+            cap = math.sqrt(approach ** 2 + 2.0 * cfg.max_accel_m_s2 * max(d - ring, 0.0))
+            ring_cap = min(ring_cap, cap)
+            if cap < speed:
+                speed, why = cap, "caution_ring"
+            if z.blocks and d > 1e-9:
+                closing = float(direction @ to_animal) / d        # cos of the angle to the animal
+                if closing > 0:
+                    room = max(d - z.keepout_m - self.sigma_scale * z.sigma_at(now), 0.0)
+                    limit = math.sqrt(2.0 * cfg.max_accel_m_s2 * room) / closing
+                    if limit < speed:
+                        speed, why = limit, "keep_out"
+        # A ring stays in force for ring_memory_s: a track the detector drops for a
+        # moment (dropout, LOST) must not let the vehicle speed up next to the animal.
+        if in_caution_ring:
+            self._ring = (now, inside_cap)
+        elif self._ring is not None and 0.0 <= now - self._ring[0] <= cfg.ring_memory_s:
+            in_caution_ring = True
+            ring_cap = min(ring_cap, self._ring[1])
+            if self._ring[1] < speed:
+                speed, why = self._ring[1], "caution_ring"
+
+        if at_end and remaining <= self.acceptance_radius_m:
+            speed = 0.0
+        lead = min(speed * cfg.lead_time_s, remaining)
+        target = _point_at(pts, cum, min(s0 + lead, total)) if speed > 0 else (end if at_end else here)
+        velocity = self._turn_limited(direction * speed, speed, now)
+
+        down, v_down, held = self._altitude(vehicle, float(waypoints[-1, 2]), nearest, in_caution_ring)
+        total = math.hypot(speed, v_down)
+        if total > ring_cap:
+            scale = ring_cap / total
+            velocity, v_down = velocity * scale, v_down * scale
+            down = vehicle.down_m + (down - vehicle.down_m) * scale
+        yaw = self._yaw_limited(self._yaw(vehicle, velocity, zones, now), now)
+        setpoint = Setpoint(now, float(target[0]), float(target[1]), down,
+                            float(velocity[0]), float(velocity[1]), v_down, yaw)
+        reaches = bool(getattr(plan, "reaches_goal", True))
+        return GuidanceOutput(self.clamp(setpoint), speed, why, remaining, at_end,
+                              at_end and reaches, at_end and not reaches, held, nearest)
+
+    def hold(self, vehicle: VehicleState, now: float, *, point_ned: Sequence[float] | None = None) -> Setpoint:
+        """Hold still: at `point_ned` (default the vehicle's position), zero
+        velocity, the current yaw."""
+        _check_vehicle(vehicle)
+        self._last = (now, 0.0, 0.0)
+        self._last_yaw = None if vehicle.yaw_rad is None else (now, vehicle.yaw_rad)
+        n, e, d = (vehicle.north_m, vehicle.east_m, vehicle.down_m) if point_ned is None else point_ned
+        return self.clamp(Setpoint(now, float(n), float(e), float(d), 0.0, 0.0, 0.0, vehicle.yaw_rad))
+
+    def clamp(self, sp: Setpoint) -> Setpoint:
+        """The setpoint inside the geofence and the speed limits."""
+        cfg = self.config
+        n, e, d = sp.north_m, sp.east_m, sp.down_m
+        vn, ve, vd = sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s
+        fence = cfg.geofence
+        if fence.enabled:
+            n = min(max(n, fence.north_min_m), fence.north_max_m)
+            e = min(max(e, fence.east_min_m), fence.east_max_m)
+            d = min(max(d, -fence.altitude_max_m), -fence.altitude_min_m)
+            # At a wall, no velocity pointing further out.
+            if vn is not None and ((n >= fence.north_max_m and vn > 0) or (n <= fence.north_min_m and vn < 0)):
+                vn = 0.0
+            if ve is not None and ((e >= fence.east_max_m and ve > 0) or (e <= fence.east_min_m and ve < 0)):
+                ve = 0.0
+            if vd is not None and ((d <= -fence.altitude_max_m and vd < 0) or (d >= -fence.altitude_min_m and vd > 0)):
+                vd = 0.0
+        if vd is not None:
+            vd = min(max(vd, -cfg.max_climb_m_s), cfg.max_descent_m_s)
+        if vn is not None and ve is not None:
+            horizontal = math.hypot(vn, ve)
+            total = math.hypot(horizontal, vd or 0.0)
+            if total > cfg.max_speed_m_s:
+                scale = cfg.max_speed_m_s / total
+                vn, ve = vn * scale, ve * scale
+                vd = vd * scale if vd is not None else None
+        return Setpoint(sp.time_s, n, e, d, vn, ve, vd, sp.yaw_rad, sp.yaw_rate_rad_s)
+
+    # --- parts -------------------------------------------------------------------
+
+    def _turn_limited(self, wanted: np.ndarray, speed: float, now: float) -> np.ndarray:
+        """Change the commanded velocity by at most max_accel × dt since the
+        last command (replans that flick the path's direction would make the
+        vehicle overshoot), then never exceed this tick's speed limit."""
+        last, self._last = self._last, None
+        out = wanted
+        if last is not None and 0.0 < now - last[0] <= _TURN_MEMORY_S:
+            step = np.array([wanted[0] - last[1], wanted[1] - last[2]])
+            room = self.config.max_accel_m_s2 * (now - last[0])
+            size = float(np.hypot(*step))
+            if size > room:
+                out = np.array([last[1], last[2]]) + step * (room / size)
+        size = float(np.hypot(*out))
+        if size > speed:
+            out = out * (speed / size) if size > 0 else out
+        self._last = (now, float(out[0]), float(out[1]))
+        return out
+
+    def _altitude(self, vehicle: VehicleState, target_down: float, nearest_m: float,
+                  in_caution_ring: bool) -> tuple[float, float, bool]:
+        cfg = self.config
+        delta = target_down - vehicle.down_m          # > 0: descend
+        if abs(delta) <= cfg.altitude_tolerance_m:
+            # Close enough: hold the target, but not by sinking inside a ring.
+            return (vehicle.down_m if delta > 0 and in_caution_ring else target_down), 0.0, False
+        allowed = nearest_m >= self.standoff_m and not (delta > 0 and in_caution_ring)
+        if not allowed:
+            return vehicle.down_m, 0.0, True
+        limit = cfg.max_descent_m_s if delta > 0 else cfg.max_climb_m_s
+        rate = min(limit, math.sqrt(2.0 * cfg.max_accel_m_s2 * abs(delta)))
+        v_down = math.copysign(rate, delta)
+        step = v_down * max(cfg.lead_time_s, 0.0)
+        down = vehicle.down_m + (step if abs(step) < abs(delta) else delta)
+        return down, v_down, False
+
+    def _yaw_limited(self, wanted: float | None, now: float) -> float | None:
+        """Turn the yaw command at most max_yaw_rate_deg_s: a reversal must not
+        flip the heading 180° at once (the attitude loop would saturate the
+        motors and the velocity would swing)."""
+        last, self._last_yaw = self._last_yaw, None
+        if wanted is None:
+            return None
+        out = wanted
+        if last is not None and 0.0 < now - last[0] <= _TURN_MEMORY_S:
+            step = math.remainder(wanted - last[1], 2.0 * math.pi)
+            room = math.radians(self.config.max_yaw_rate_deg_s) * (now - last[0])
+            if abs(step) > room:
+                out = math.remainder(last[1] + math.copysign(room, step), 2.0 * math.pi)
+        self._last_yaw = (now, out)
+        return out
+
+    def _yaw(self, vehicle: VehicleState, velocity: np.ndarray, zones: Sequence[AnimalZone],
+             now: float) -> float | None:
+        if self.config.yaw_mode == "toward_animal" and zones:
+            best = min(zones, key=lambda z: z.distance_m(vehicle.north_m, vehicle.east_m, now))
+            an, ae = best.position_at(now)
+            if math.hypot(an - vehicle.north_m, ae - vehicle.east_m) > 1e-6:
+                return math.atan2(ae - vehicle.east_m, an - vehicle.north_m)
+        if math.hypot(*velocity) >= _MIN_YAW_SPEED_M_S:
+            return math.atan2(float(velocity[1]), float(velocity[0]))
+        return vehicle.yaw_rad
+
+
+def _check_vehicle(vehicle: VehicleState) -> None:
+    values = (vehicle.north_m, vehicle.east_m, vehicle.down_m)
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidInput("vehicle", values, "position must be finite")
+
+
+def _project(pts: np.ndarray, cum: np.ndarray, p: np.ndarray) -> float:
+    """Arc length of the point of the polyline nearest to p."""
+    if len(pts) < 2:
+        return 0.0
+    a, b = pts[:-1], pts[1:]
+    ab = b - a
+    length2 = (ab ** 2).sum(axis=1)
+    t = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.where(length2 > 0, length2, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    d2 = ((a + t[:, None] * ab - p) ** 2).sum(axis=1)
+    k = int(np.argmin(d2))
+    return float(cum[k] + t[k] * math.sqrt(length2[k]))
+
+
+def _point_at(pts: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
+    """The polyline's point at arc length s (clamped to its ends)."""
+    if len(pts) < 2 or s <= 0:
+        return pts[0].copy()
+    if s >= cum[-1]:
+        return pts[-1].copy()
+    k = int(np.searchsorted(cum, s, side="right")) - 1
+    seg = cum[k + 1] - cum[k]
+    t = (s - cum[k]) / seg if seg > 0 else 0.0
+    return pts[k] + t * (pts[k + 1] - pts[k])

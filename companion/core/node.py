@@ -1,0 +1,430 @@
+"""The whole companion as a pure state machine.
+
+    node = Node(config, species)
+    node.handle(value, now, source=(system_id, component_id))   # every value in
+    out = node.tick(now)              # Setpoint / Command / OperatorText / OwnHeartbeat
+
+Values in are the codec's translations (companion.core.telemetry,
+companion.core.messages.AnimalObservation); values out are turned into MAVLink by
+companion.mavlink.bridge. No clock, no sockets: the daemon (wall clock),
+replay (the log's clock) and lockstep tests (the sim's clock) drive it alike.
+
+Phases of a flight:
+
+    WAIT_AUTOPILOT  no autopilot HEARTBEAT yet; only our own HEARTBEAT goes out
+    WAIT_POSITION   bound to an autopilot; asking for telemetry until
+                    LOCAL_POSITION_NED flows (ArduPilot sends it only once its
+                    EKF origin is set)
+    WAIT_PILOT      arm_and_takeoff is off: wait for the pilot to select
+                    OFFBOARD / GUIDED (on PX4 our setpoints already flow, so
+                    the switch is possible)
+    ARMING          arm_and_takeoff: engage the command mode and arm
+    TAKEOFF         climb to the take-off altitude above the launch point
+    MISSION         fly the survey, replanning around animals
+    HOLDING         the survey is done (final action `hold`): keep station at
+                    the last waypoint, still escaping any animal that comes
+    FINISHING       the survey is done (`land`, or `rtl` after flying home
+                    around the animals): keep station until no animal is
+                    within the descent stand-off, then ask for LAND
+    DONE            LAND is in; we no longer command
+    STOPPED         the pilot (or an autopilot failsafe) took another mode:
+                    we stop commanding at once, say so, and never take over
+                    again by ourselves
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import logging
+import math
+from collections import deque
+
+from companion.core.config import CompanionConfig
+from companion.core.flavor import Flavor, flavor_for
+from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
+from companion.core.telemetry import (Attitude, CommandAck, GlobalOrigin, Heartbeat, HomePosition,
+                                      LocalPosition, StatusText)
+from companion.core.mission import Goal, MissionProgress, resolve_goals
+from companion.core.navigator import Navigator
+from companion.core.species import SpeciesTable
+from companion.core.tracks import Rejected as TrackRejected, TrackTable
+
+log = logging.getLogger(__name__)
+
+# MAV_SEVERITY and MAV_STATE (common.xml / minimal.xml).
+SEVERITY_CRITICAL, SEVERITY_WARNING, SEVERITY_NOTICE, SEVERITY_INFO = 2, 4, 5, 6
+MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 3, 4
+MAV_RESULT_ACCEPTED = 0
+
+RETRY_S = 1.0               # re-send a command the autopilot has not acted on
+STREAM_REQUEST_S = 2.0      # re-ask for telemetry until it flows
+ARM_TIMEOUT_S = 60.0        # give up arming (real PX4/ArduPilot may need ~40 s after boot)
+TAKEOFF_TIMEOUT_S = 120.0   # give up a take-off that does not reach its altitude
+CLIMB_SEEN_M = 1.0          # NAV_TAKEOFF took once the vehicle is this far up
+CLOCK_WINDOW_S = 10.0       # sliding minimum for detector clock offsets
+CLOCK_TRUST_S = 5.0         # a sender this close to our clock is synchronised (NTP/GPS)
+
+
+class Phase(enum.Enum):
+    WAIT_AUTOPILOT = "wait_autopilot"
+    WAIT_POSITION = "wait_position"
+    WAIT_PILOT = "wait_pilot"
+    ARMING = "arming"
+    TAKEOFF = "takeoff"
+    MISSION = "mission"
+    HOLDING = "holding"
+    FINISHING = "finishing"
+    DONE = "done"
+    STOPPED = "stopped"
+
+
+_COMMANDING = {Phase.TAKEOFF, Phase.MISSION, Phase.HOLDING, Phase.FINISHING}
+
+
+class Node:
+    def __init__(self, config: CompanionConfig, species: SpeciesTable) -> None:
+        self.config = config
+        self.tracks = TrackTable(config.tracks)
+        self.navigator = Navigator(config, species)
+        self.phase = Phase.WAIT_AUTOPILOT
+        self.flavor: Flavor | None = None
+        self.autopilot: tuple[int, int] | None = None
+        self.heartbeat: Heartbeat | None = None
+        self.position: LocalPosition | None = None
+        self.position_received_s = -math.inf
+        self.yaw_rad: float | None = None
+        self.origin = None
+        self.home_ned: tuple[float, float, float] | None = None
+        self.mission: MissionProgress | None = None
+        self.counters: dict[str, int] = {}
+        self.events: list[tuple[float, str]] = []      # (time, what) for reports
+        self._out: list = []
+        self._next_heartbeat_s = -math.inf
+        self._next_setpoint_s = -math.inf
+        self._next_stream_request_s = -math.inf
+        self._timers: dict[str, float] = {}
+        self._streaming_since_s: float | None = None
+        self._arming_since_s: float | None = None
+        self._launch_ned: tuple[float, float, float] | None = None
+        self._takeoff_since_s = -math.inf
+        self._engaged = False
+        self._clock_offsets: dict[int, deque] = {}
+        self.last_setpoint: Setpoint | None = None
+        self._plan_for = None           # the goal to plan for after this tick's output
+
+    # ---- in --------------------------------------------------------------
+    def handle(self, value, now: float, source: tuple[int, int] = (0, 0)) -> None:
+        """Fold one translated message into the state. Never raises on a bad value."""
+        if value is None:
+            return
+        if isinstance(value, AnimalObservation):
+            self._handle_track(value, now, source)
+            return
+        if isinstance(value, Heartbeat):
+            self._handle_heartbeat(value, now)
+            return
+        if self.autopilot is None or source != self.autopilot:
+            if not isinstance(value, StatusText):
+                self._count("ignored_not_from_autopilot")
+            return
+        if isinstance(value, LocalPosition):
+            self.position = value
+            self.position_received_s = now
+        elif isinstance(value, Attitude):
+            self.yaw_rad = value.yaw_rad
+        elif isinstance(value, GlobalOrigin):
+            self.origin = value.origin
+        elif isinstance(value, HomePosition):
+            self.home_ned = (value.north_m, value.east_m, value.down_m)
+            if self.origin is None:
+                self.origin = value.ekf_origin()
+        elif isinstance(value, CommandAck):
+            if value.result != MAV_RESULT_ACCEPTED:
+                log.info("autopilot answered command %d with result %d", value.command, value.result)
+        elif isinstance(value, StatusText):
+            log.info("autopilot says: %s", value.text)
+
+    def handle_rejected(self, kind: str, reason: str, now: float) -> None:
+        """The codec rejected a message (bad values): count it by type, carry
+        on; the log says so once per type every 10 s, not per packet."""
+        self._count(f"rejected_{kind}")
+        if now >= self._timers.get(f"log_rejected_{kind}", -math.inf):
+            log.warning("rejected %s: %s (%d so far)", kind, reason, self.counters[f"rejected_{kind}"])
+            self._timers[f"log_rejected_{kind}"] = now + 10.0
+
+    def _handle_heartbeat(self, hb: Heartbeat, now: float) -> None:
+        source = (hb.system_id, hb.component_id)
+        if self.autopilot is None:
+            flavor = flavor_for(hb)
+            if flavor is None or hb.component_id != self.config.link.autopilot_component_id:
+                return
+            self.autopilot, self.flavor = source, flavor
+            self.phase = Phase.WAIT_POSITION
+            self._say(now, SEVERITY_INFO, f"Companion bound to {flavor.name} sys {hb.system_id}")
+        if source != self.autopilot:
+            return
+        previous, self.heartbeat = self.heartbeat, hb
+        if previous is not None and previous.custom_mode != hb.custom_mode:
+            log.info("autopilot mode: %s -> %s", self.flavor.mode_name(previous), self.flavor.mode_name(hb))
+        in_mode = self.flavor.in_command_mode(hb)
+        if in_mode and self.phase in (Phase.WAIT_PILOT, Phase.ARMING):
+            self._engaged = True
+        ours = self.phase is Phase.FINISHING and self.flavor.in_final_mode(hb, "land")
+        if self._engaged and not in_mode and not ours and self.phase in _COMMANDING | {Phase.ARMING}:
+            self._stop(now, f"Mode {self.flavor.mode_name(hb)}: companion stopped")
+        elif previous is not None and previous.armed and not hb.armed and self.phase in _COMMANDING:
+            self._stop(now, "Vehicle disarmed: companion stopped")
+
+    def _handle_track(self, obs: AnimalObservation, now: float, source: tuple[int, int]) -> None:
+        if source[1] not in self.config.link.detector_component_ids:
+            self._count("track_from_unknown_component")
+            return
+        obs = dataclasses.replace(obs, time_s=self._map_clock(source[1], obs.time_s, now))
+        result = self.tracks.update(obs, now)
+        if isinstance(result, TrackRejected):
+            self._count(f"track_rejected_{result.reason}")
+
+    # ---- out -------------------------------------------------------------
+    def tick(self, now: float) -> list:
+        """Everything to send at `now`, in order."""
+        if now >= self._next_heartbeat_s:
+            self._out.append(OwnHeartbeat(MAV_STATE_ACTIVE if self.phase in _COMMANDING else MAV_STATE_STANDBY))
+            self._next_heartbeat_s = now + 1.0 / self.config.link.heartbeat_hz
+        if self.phase is Phase.WAIT_POSITION:
+            self._wait_position(now)
+        if self.phase is Phase.WAIT_PILOT:
+            self._stream_hold(now)
+            if self._engaged:
+                self._start_mission(now)
+        elif self.phase is Phase.ARMING:
+            self._arming(now)
+        elif self.phase is Phase.TAKEOFF:
+            self._takeoff(now)
+        elif self.phase in _COMMANDING:
+            self._fly_mission(now)
+        out, self._out = self._out, []
+        return out
+
+    def _wait_position(self, now: float) -> None:
+        if now >= self._next_stream_request_s:
+            self._out.extend(self.flavor.stream_requests() + self.flavor.origin_requests())
+            self._next_stream_request_s = now + STREAM_REQUEST_S
+        if not self._telemetry_fresh(now):
+            return
+        self._say(now, SEVERITY_INFO, "Companion: position received")
+        if self.config.mission.arm_and_takeoff:
+            self.phase = Phase.ARMING
+            self._arming_since_s = now
+        else:
+            self.phase = Phase.WAIT_PILOT
+            self._say(now, SEVERITY_NOTICE, f"Companion ready: select {self._mode_word()} to start")
+
+    def _arming(self, now: float) -> None:
+        hb = self.heartbeat
+        if now - self._arming_since_s > ARM_TIMEOUT_S:
+            self._stop(now, "Companion: could not arm, giving up")
+            return
+        if self.flavor.streams_before_engage:
+            self._stream_hold(now)
+            since = self._streaming_since_s
+            if since is None or now - since < self.config.stream.offboard_warmup_s:
+                return                          # no proof of life yet (telemetry stale)
+        if not hb.armed and self._animal_within_standoff(now):
+            return                              # climbs happen away from animals
+        if not self.flavor.in_command_mode(hb):
+            self._command(now, "engage", self.flavor.engage())
+        elif not hb.armed:
+            self._command(now, "arm", self.flavor.arm())
+        else:
+            self._launch_ned = self._position_ned()
+            self._takeoff_since_s = now
+            self.phase = Phase.TAKEOFF
+            self._say(now, SEVERITY_INFO, f"Companion: taking off to {self.config.mission.takeoff_alt_m:.0f} m")
+            self._takeoff(now)
+
+    def _takeoff(self, now: float) -> None:
+        north, east, down = self._launch_ned
+        target_down = down - self.config.mission.takeoff_alt_m
+        if now - self._takeoff_since_s > TAKEOFF_TIMEOUT_S:
+            self._stop(now, "Companion: take-off timed out, stopped")
+            return
+        if not self.flavor.takeoff_by_command:
+            self._stream(now, Setpoint(now, north, east, target_down, yaw_rad=self.yaw_rad))
+        elif self.position.down_m > down - CLIMB_SEEN_M:
+            # Until the climb shows, repeat NAV_TAKEOFF: one lost packet must
+            # not leave the vehicle to auto-disarm on the ground (DISARM_DELAY).
+            self._command(now, "takeoff", self.flavor.takeoff(self.config.mission.takeoff_alt_m))
+        if not self._telemetry_fresh(now):
+            return
+        if self.position.down_m <= target_down + self.config.guidance.altitude_tolerance_m:
+            self._start_mission(now)
+
+    def _start_mission(self, now: float) -> None:
+        if self._launch_ned is None:
+            self._launch_ned = self._position_ned()
+        home = self.home_ned or self._launch_ned
+        try:
+            goals = resolve_goals(self.config.mission, self.origin, home)
+        except ValueError as exc:
+            self._say(now, SEVERITY_WARNING, "Companion: no EKF origin for lat/lon waypoints")
+            log.warning("%s", exc)
+            return
+        if not goals:
+            # No survey: keep station where we are, still keeping animals out.
+            goals = (Goal(*self._position_ned(), "station"),)
+        self.mission = MissionProgress(goals, self.config.acceptance_radius_m)
+        self.phase = Phase.MISSION
+        self._say(now, SEVERITY_INFO, f"Companion: mission started, {len(goals)} waypoints")
+
+    def _fly_mission(self, now: float) -> None:
+        """Survey (MISSION), then keep station at the last goal (HOLDING, the
+        `hold` final action), or keep station until landing is safe
+        (FINISHING): the companion keeps every animal out of reach until the
+        very end, so an animal walking at a hovering drone is escaped."""
+        if now < self._next_setpoint_s:
+            return
+        goal = self.mission.current or self.mission.goals[-1]
+        step = self._navigate(now, goal)
+        if self.phase is not Phase.MISSION:
+            if self.phase is Phase.FINISHING:
+                self._land_when_clear(now)
+            return
+        if self._telemetry_fresh(now) and not step.goal_substituted:
+            reached = self.mission.update(*self._position_ned())
+            if reached is not None:
+                self._say(now, SEVERITY_INFO,
+                          f"Companion: {reached.label} of {len(self.mission.goals)} reached")
+        if self.mission.done:
+            action = self.config.mission.final_action
+            self.phase = Phase.HOLDING if action == "hold" else Phase.FINISHING
+            self._say(now, SEVERITY_INFO, f"Companion: mission complete, {action}")
+
+    def _navigate(self, now: float, goal):
+        self.tracks.expire(now)
+        fresh = self._telemetry_fresh(now)
+        step = self.navigator.step(now, self.position if fresh else None, self.position_received_s,
+                                   self.yaw_rad, self.last_setpoint)
+        self._plan_for = goal
+        if step.announce:
+            self._say(now, int(step.decision.severity), step.decision.text)
+        if step.setpoint is not None:
+            self._stream(now, step.setpoint)
+        return step
+
+    def _land_when_clear(self, now: float) -> None:
+        """Land (`land`, or `rtl` once home: we fly home ourselves) only with
+        no animal within the climb/descent stand-off (research §6(b)4)."""
+        if self.flavor.in_final_mode(self.heartbeat, "land"):
+            self.phase = Phase.DONE
+            return
+        if not self._telemetry_fresh(now):
+            return
+        if self._animal_within_standoff(now):
+            return
+        self._command(now, "final", self.flavor.final("land"))
+
+    def _animal_within_standoff(self, now: float) -> bool:
+        """Is any tracked animal closer than the climb/descent stand-off?
+        Says so (every 30 s) while it is."""
+        north, east, _ = self._position_ned()
+        nearest = min((math.hypot(a.north_m - north, a.east_m - east) for a in self.tracks.predict(now)),
+                      default=math.inf)
+        if nearest >= self.config.safety.climb_descent_standoff_m:
+            return False
+        if now >= self._timers.get("standoff_notice", -math.inf):
+            self._say(now, SEVERITY_NOTICE, f"Waiting: animal {nearest:.0f} m away, no climb/descent")
+            self._timers["standoff_notice"] = now + 30.0
+        return True
+
+    def replan_if_due(self, now: float) -> bool:
+        """Plan after a tick that navigated, once its setpoint is on its way
+        (the drivers call this right after sending `tick`'s output): the
+        stream never waits for A*. A tick that did not navigate plans nothing,
+        so replay, which only re-runs ticks that sent something, agrees."""
+        goal, self._plan_for = self._plan_for, None
+        if goal is None:
+            return False
+        fresh = self._telemetry_fresh(now)
+        return self.navigator.replan_if_due(now, self.position if fresh else None, self.yaw_rad,
+                                            self.tracks, goal)
+
+    def shutdown(self, now: float) -> list:
+        """The daemon is stopping: stop commanding, leave the vehicle holding
+        (a PX4 without setpoints would take its offboard-loss failsafe, RTL,
+        straight over the animals), and tell the operator."""
+        if self.phase in _COMMANDING:
+            self._out.append(self.flavor.final("hold"))
+        self._stop(now, "Companion shutting down: stopped")
+        out, self._out = self._out, []
+        return out
+
+    # ---- helpers ---------------------------------------------------------
+    def _stream(self, now: float, setpoint: Setpoint) -> None:
+        """Send `setpoint` if one is due (setpoint_rate_hz), whatever else happened."""
+        if now < self._next_setpoint_s:
+            return
+        period = 1.0 / self.config.stream.setpoint_rate_hz
+        # Keep the cadence when ticks are late by less than a period.
+        late = now - self._next_setpoint_s > period
+        self._next_setpoint_s = now + period if late else self._next_setpoint_s + period
+        if self._streaming_since_s is None:
+            self._streaming_since_s = now
+        self.last_setpoint = setpoint
+        self._out.append(setpoint)
+
+    def _stream_hold(self, now: float) -> None:
+        """Proof-of-life setpoints at the current position (PX4 needs them
+        flowing before OFFBOARD can be selected, by us or by the pilot)."""
+        if not self.flavor.streams_before_engage or not self._telemetry_fresh(now):
+            return
+        north, east, down = self._position_ned()
+        self._stream(now, Setpoint(now, north, east, down, yaw_rad=self.yaw_rad))
+
+    def _command(self, now: float, key: str, command: Command) -> None:
+        if now >= self._timers.get(key, -math.inf):
+            self._out.append(command)
+            self._timers[key] = now + RETRY_S
+
+    def _stop(self, now: float, text: str) -> None:
+        self.phase = Phase.STOPPED
+        self._say(now, SEVERITY_CRITICAL, text)
+
+    def _say(self, now: float, severity: int, text: str) -> None:
+        text = text[:50]
+        self.events.append((now, text))
+        (log.warning if severity <= SEVERITY_WARNING else log.info)("%s", text)
+        self._out.append(OperatorText(severity, text))
+
+    def _count(self, what: str) -> None:
+        self.counters[what] = self.counters.get(what, 0) + 1
+
+    def _telemetry_fresh(self, now: float) -> bool:
+        return (self.position is not None
+                and now - self.position_received_s <= self.config.safety.telemetry_timeout_s)
+
+    def _position_ned(self) -> tuple[float, float, float]:
+        p = self.position
+        return (p.north_m, p.east_m, p.down_m)
+
+    def _mode_word(self) -> str:
+        return "OFFBOARD" if self.flavor.name == "px4" else "GUIDED"
+
+    def _map_clock(self, component: int, sender_time_s: float, now: float) -> float:
+        """A track's time on our clock. ANIMAL_TRACK carries UNIX time, and a
+        detector whose clock agrees with ours (within CLOCK_TRUST_S) is taken
+        at its word, latency and all. Any other clock (a boot clock, a sped-up
+        SITL) is mapped by the smallest `now - sender_time` of the last few
+        seconds: the report with the least latency anchors the offset."""
+        if abs(now - sender_time_s) <= CLOCK_TRUST_S:
+            return sender_time_s
+        # Monotonic deque: offsets increase from the left, so the left end is
+        # the window's minimum.
+        window = self._clock_offsets.setdefault(component, deque())
+        offset = now - sender_time_s
+        while window and window[-1][1] >= offset:
+            window.pop()
+        window.append((now, offset))
+        while now - window[0][0] > CLOCK_WINDOW_S:
+            window.popleft()
+        return sender_time_s + window[0][1]

@@ -1,0 +1,353 @@
+"""The planner: grid + predicted keep-outs + A* + smoothing -> a Plan.
+
+    planner = Planner.from_config(config, species_table)      # or Planner(config.planner, ...)
+    plan = planner.plan(vehicle_ned, goal_ned, table.predict(now), now=now)
+    plan.waypoints_ned        # K×3 NED metres, first row = the vehicle
+    plan.start_escaped        # the first leg leads out of a zone (an animal came close)
+    plan.goal_substituted     # the goal is inside a zone: the plan ends at the nearest safe cell
+    plan.goal_clipped         # the goal lies beyond the window: the plan ends at the window's edge
+
+Failures are raised, typed (companion.core.errors): NoPath (no free route),
+StartBlocked (no free cell reachable at all), InvalidInput (NaN, bad shapes).
+companion.core.safety maps each to an action. One exception: when the start is
+inside a zone (an animal came at the drone) and the goal is cut off, the
+plan still escapes and then ends at the reachable cell nearest the goal
+(goal_substituted and goal_unreachable): getting out comes first.
+
+The grid
+--------
+A window of `cell_m` cells around the vehicle and the goal, padded by
+`window_margin_m`, clipped to the geofence box and at most
+`max_window_cells` a side, its origin snapped to whole cells so successive
+plans share one lattice. Cells not wholly inside the geofence are blocked, as
+are the static zones (circles, boxes).
+
+Keep-outs
+---------
+Every animal (companion.core.prediction) blocks the discs of its swept keep-out:
+species keep-out at the flight height (the lower of the vehicle's and the
+goal's altitude) + sigma_scale × sigma + stopping distance at cruise speed
+(v² / (2 a), a = the smaller of max_decel_m_s2 and guidance's max_accel_m_s2)
++ margin, with the configured footprint.
+A disc of radius R blocks n = ceil(R / cell + GEOMETRY_PAD_CELLS) cells: the
+animal sits anywhere in its cell and the path's straight legs run anywhere in
+free cells, so the pad makes the continuous path, not just the cell centres,
+keep R. With `cost_band` on, a Nav2-style exponential cost decays over
+`cost_band_m` beyond the hard radius, so paths keep extra distance when it is
+cheap (companion.core.inflation.cost_band); smoothing then never cuts into cells
+costlier than the worst one the search accepted.
+
+`classic: true` is the paper's classic A* (n = 0): each animal blocks only the
+cell it stands in now, nothing is predicted or inflated.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from companion.core import inflation, smoothing
+from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig, StaticZone
+from companion.core.errors import InvalidInput, NoPath
+from companion.core.grid import GridSpec
+from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, sweep
+from companion.core.search import astar
+from companion.core.species import SpeciesTable
+from companion.core.tracks import PredictedAnimal
+
+log = logging.getLogger(__name__)
+
+# Two cell diagonals' worth, rounded up (see the module docstring).
+GEOMETRY_PAD_CELLS = 2.2
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    time_s: float
+    waypoints_ned: np.ndarray                 # K×3 (north, east, down) metres; row 0 = the vehicle
+    cells: np.ndarray                         # N×2 (row, col) cell path, start..end
+    grid: GridSpec
+    blocked: np.ndarray                       # the hard blocked grid (read-only), for drawing
+    start_escaped: bool
+    goal_substituted: bool
+    goal_clipped: bool
+    goal_ned: tuple[float, float, float]      # where the plan ends
+    requested_goal_ned: tuple[float, float, float]
+    length_m: float
+    expanded: int
+    zones: tuple[AnimalZone, ...]
+    discs: tuple[Disc, ...]
+    timings_ms: Mapping[str, float] = field(default_factory=dict)   # only with a Planner clock
+    goal_unreachable: bool = False            # escaping, and no route to the goal: goal_substituted too
+
+    @property
+    def reaches_goal(self) -> bool:
+        """True when following the plan arrives at the requested goal."""
+        return not (self.goal_substituted or self.goal_clipped)
+
+
+class Planner:
+    """Plans one path at a time; holds no state between plans but its config.
+
+    `clock` (e.g. time.perf_counter, injected by the shell or a benchmark)
+    only fills Plan.timings_ms; the plan itself never depends on it."""
+
+    def __init__(self, config: PlannerConfig, species: SpeciesTable, *,
+                 geofence: GeofenceConfig | None = None, cruise_speed_m_s: float = 5.0,
+                 decel_m_s2: float | None = None, clock: Callable[[], float] | None = None) -> None:
+        if not (math.isfinite(cruise_speed_m_s) and cruise_speed_m_s > 0):
+            raise InvalidInput("cruise_speed_m_s", cruise_speed_m_s, "must be > 0")
+        self.config = config
+        self.species = species
+        self.geofence = geofence if geofence is not None and geofence.enabled else None
+        self.cruise_speed_m_s = cruise_speed_m_s
+        self.clock = clock
+        self.sweep_params = SweepParams(
+            horizon_s=config.horizon_s, sigma_scale=config.sigma_scale, margin_m=config.margin_m,
+            stopping_m=cruise_speed_m_s ** 2 / (2.0 * (decel_m_s2 or config.max_decel_m_s2)),
+            drone_speed_m_s=cruise_speed_m_s, max_horizon_s=config.max_horizon_s)
+
+    @classmethod
+    def from_config(cls, config: CompanionConfig, species: SpeciesTable,
+                    clock: Callable[[], float] | None = None) -> "Planner":
+        # The vehicle brakes no harder than guidance commands it to.
+        decel = min(config.planner.max_decel_m_s2, config.guidance.max_accel_m_s2)
+        return cls(config.planner, species, geofence=config.guidance.geofence,
+                   cruise_speed_m_s=config.cruise_speed_m_s, decel_m_s2=decel, clock=clock)
+
+    # --- the plan --------------------------------------------------------------
+
+    def plan(self, vehicle_ned: Sequence[float], goal_ned: Sequence[float],
+             predicted_animals: Sequence[PredictedAnimal] = (),
+             static_zones: Sequence[StaticZone] = (), now: float = 0.0) -> Plan:
+        """A path from the vehicle to the goal around every keep-out; see the
+        module docstring. `static_zones` add to the configured ones."""
+        tick = self.clock
+        t0 = tick() if tick else 0.0
+        vehicle = _point("vehicle_ned", vehicle_ned)
+        goal = _point("goal_ned", goal_ned)
+        if not math.isfinite(now):
+            raise InvalidInput("now", now, "must be finite")
+        cfg = self.config
+
+        flight_down = max(vehicle[2], goal[2])        # the lower altitude is the cautious one
+        zones = animal_zones(predicted_animals, self.species, flight_down_m=flight_down,
+                             group_link_m=cfg.group_link_m)
+        discs = () if cfg.classic else sweep(zones, self.sweep_params, now, vehicle[:2])
+        t1 = tick() if tick else 0.0
+
+        grid = self._window(vehicle, goal)
+        blocked = self._static_blocked(grid, (*cfg.static_zones, *static_zones))
+        cost = None
+        if cfg.classic:
+            _block_own_cells(grid, blocked, zones, now)
+        elif discs:
+            centers, radii = _disc_cells(grid, discs)
+            inflation.stamp(grid.shape, centers, radii, cfg.footprint, out=blocked)
+            if cfg.cost_band and cfg.cost_band_m > 0 and cfg.cost_band_weight > 0:
+                cost = inflation.cost_band(grid.shape, centers, radii,
+                                           cfg.cost_band_m / grid.cell_m, cfg.cost_band_weight)
+        t2 = tick() if tick else 0.0
+
+        start = grid.world_to_cell(vehicle[0], vehicle[1])
+        goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
+        goal_cell = grid.world_to_cell(*goal_ne)
+        unreachable = False
+        try:
+            path = astar(blocked, start, goal_cell, mode=cfg.mode, cost=cost, escape=True)
+        except NoPath:
+            if not blocked[start]:
+                raise                      # a free drone with no route holds (companion.core.safety)
+            # An animal is at the drone and the goal is cut off: get out all the same,
+            # then wait at the reachable point nearest the goal.
+            walled = blocked.copy()
+            walled[goal_cell] = True
+            path = astar(walled, start, goal_cell, mode=cfg.mode, cost=cost, escape=True)
+            unreachable = True
+        t3 = tick() if tick else 0.0
+
+        corners = smoothing.prune(_smoothing_grid(blocked, cost, path.cells), path.cells)
+        ne = grid.cells_to_world(corners)
+        ne[0] = vehicle[:2]
+        exact_end = not (path.goal_substituted or clipped)
+        if exact_end and len(ne) > 1:
+            ne[-1] = goal[:2]
+        elif exact_end:
+            ne = np.vstack((ne, goal[:2]))
+        down = np.full((len(ne), 1), goal[2])
+        down[0, 0] = vehicle[2]
+        waypoints = np.hstack((ne, down))
+        waypoints.flags.writeable = False
+        blocked.flags.writeable = False
+        t4 = tick() if tick else 0.0
+
+        end = waypoints[-1]
+        timings = {}
+        if tick:
+            timings = {"predict": 1e3 * (t1 - t0), "inflate": 1e3 * (t2 - t1), "search": 1e3 * (t3 - t2),
+                       "smooth": 1e3 * (t4 - t3), "total": 1e3 * (t4 - t0)}
+        if path.start_escaped or path.goal_substituted:
+            log.debug("plan at t=%.2f: start_escaped=%s goal_substituted=%s", now,
+                      path.start_escaped, path.goal_substituted)
+        return Plan(
+            time_s=now, waypoints_ned=waypoints, cells=path.cells, grid=grid, blocked=blocked,
+            start_escaped=path.start_escaped, goal_substituted=path.goal_substituted,
+            goal_clipped=clipped, goal_ned=(float(end[0]), float(end[1]), float(goal[2])),
+            requested_goal_ned=goal, length_m=_polyline_length(ne), expanded=path.expanded,
+            zones=zones, discs=discs, timings_ms=timings, goal_unreachable=unreachable)
+
+    # --- the grid --------------------------------------------------------------
+
+    def _window(self, vehicle: tuple[float, float, float], goal: tuple[float, float, float]) -> GridSpec:
+        cfg = self.config
+        cell = cfg.cell_m
+        max_len = cfg.max_window_cells * cell
+        axes = []
+        for axis, (fence_lo, fence_hi) in enumerate(self._fence_ranges()):
+            v, g = vehicle[axis], goal[axis]
+            lo, hi = min(v, g) - cfg.window_margin_m, max(v, g) + cfg.window_margin_m
+            # Nothing outside the fence is usable; keep one blocked cell of it as a border.
+            lo, hi = max(lo, fence_lo - cell), min(hi, fence_hi + cell)
+            # The vehicle is always on the grid (even outside the fence: it escapes inward).
+            lo, hi = min(lo, v - 2 * cell), max(hi, v + 2 * cell)
+            if hi - lo > max_len:
+                span = abs(g - v)
+                if span + 4 * cell <= max_len:
+                    # Both fit: shrink the margins evenly.
+                    lo = min(v, g) - (max_len - span) / 2
+                else:
+                    # The goal is too far: look ahead from the vehicle, keep a little behind it.
+                    behind = min(cfg.window_margin_m, 0.1 * max_len)
+                    lo = v - behind if g >= v else v + behind - max_len
+                    lo = max(lo, v - max_len + 2 * cell)
+                hi = lo + max_len
+            lo = math.floor(lo / cell) * cell
+            n = min(cfg.max_window_cells, max(1, math.ceil((hi - lo) / cell - 1e-9)))
+            axes.append((lo, n))
+        (north0, rows), (east0, cols) = axes
+        return GridSpec(north0, east0, cell, rows, cols)
+
+    def _fence_ranges(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        f = self.geofence
+        if f is None:
+            return (-math.inf, math.inf), (-math.inf, math.inf)
+        return (f.north_min_m, f.north_max_m), (f.east_min_m, f.east_max_m)
+
+    def _static_blocked(self, grid: GridSpec, zones: Sequence[StaticZone]) -> np.ndarray:
+        blocked = grid.empty()
+        if self.geofence is not None:
+            f = self.geofence
+            _block_outside_box(grid, blocked, f.north_min_m, f.north_max_m, f.east_min_m, f.east_max_m)
+        circles = [z for z in zones if not z.is_box]
+        for z in zones:
+            if z.is_box:
+                _block_box(grid, blocked, z.north_min_m, z.north_max_m, z.east_min_m, z.east_max_m)
+        if circles:
+            fake = [Disc(z.north_m, z.east_m, z.radius_m, 0.0, (-1, i)) for i, z in enumerate(circles)]
+            centers, radii = _disc_cells(grid, fake)
+            inflation.stamp(grid.shape, centers, radii, "disk", out=blocked)
+        return blocked
+
+
+# --- helpers -------------------------------------------------------------------
+
+def _point(name: str, value: Sequence[float]) -> tuple[float, float, float]:
+    try:
+        n, e, d = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise InvalidInput(name, value, "must be (north_m, east_m, down_m)") from None
+    if not all(math.isfinite(v) for v in (n, e, d)):
+        raise InvalidInput(name, value, "must be finite")
+    return n, e, d
+
+
+def _disc_cells(grid: GridSpec, discs: Sequence[Disc]) -> tuple[np.ndarray, np.ndarray]:
+    """Integer centre cells (may be off the grid) and radii in cells of discs."""
+    arr = np.array([[d.north_m, d.east_m, d.radius_m] for d in discs], dtype=float)
+    rows = np.floor((arr[:, 0] - grid.origin_north_m) / grid.cell_m).astype(np.int64)
+    cols = np.floor((arr[:, 1] - grid.origin_east_m) / grid.cell_m).astype(np.int64)
+    radii = np.ceil(arr[:, 2] / grid.cell_m + GEOMETRY_PAD_CELLS).astype(np.int64)
+    # Centres far off the grid only matter for their on-grid part; clip to keep ints small.
+    limit = 10 * max(grid.rows, grid.cols) + int(radii.max(initial=0))
+    return np.column_stack((np.clip(rows, -limit, limit), np.clip(cols, -limit, limit))), radii
+
+
+def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndarray) -> np.ndarray:
+    """What the straight legs may not cross: the blocked cells and, with a cost
+    band, every cell costlier than the costliest free cell the search chose
+    (else pruning would cut back through the band the search paid to avoid)."""
+    if cost is None:
+        return blocked
+    on_path = cost[cells[:, 0], cells[:, 1]][~blocked[cells[:, 0], cells[:, 1]]]
+    worst = float(on_path.max()) if on_path.size else 0.0
+    return blocked | (cost > worst)
+
+
+def _block_own_cells(grid: GridSpec, blocked: np.ndarray, zones: Sequence[AnimalZone], now: float) -> None:
+    for z in zones:
+        n, e = z.position_at(now)
+        if grid.contains_point(n, e):
+            blocked[grid.world_to_cell(n, e)] = True
+
+
+def _cell_range(origin: float, cell: float, count: int, lo: float, hi: float) -> tuple[int, int]:
+    """Index range [a, b) of cells that intersect [lo, hi]."""
+    a = max(0, math.floor((lo - origin) / cell))
+    b = min(count, math.ceil((hi - origin) / cell))
+    return a, b
+
+
+def _block_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float, e0: float, e1: float) -> None:
+    r0, r1 = _cell_range(grid.origin_north_m, grid.cell_m, grid.rows, n0, n1)
+    c0, c1 = _cell_range(grid.origin_east_m, grid.cell_m, grid.cols, e0, e1)
+    if r0 < r1 and c0 < c1:
+        blocked[r0:r1, c0:c1] = True
+
+
+def _block_outside_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float, e0: float, e1: float) -> None:
+    """Block every cell not wholly inside the box."""
+    cell = grid.cell_m
+    first_r = max(0, math.ceil((n0 - grid.origin_north_m) / cell - 1e-9))
+    end_r = min(grid.rows, math.floor((n1 - grid.origin_north_m) / cell + 1e-9))
+    first_c = max(0, math.ceil((e0 - grid.origin_east_m) / cell - 1e-9))
+    end_c = min(grid.cols, math.floor((e1 - grid.origin_east_m) / cell + 1e-9))
+    if not (first_r < end_r and first_c < end_c):
+        blocked[:] = True
+        return
+    blocked[:first_r] = True
+    blocked[end_r:] = True
+    blocked[:, :first_c] = True
+    blocked[:, end_c:] = True
+
+
+def _clip_goal(grid: GridSpec, vehicle_ne: tuple[float, float],
+               goal_ne: tuple[float, float]) -> tuple[tuple[float, float], bool]:
+    """The goal, or where the straight line to it leaves the window (half a cell inside)."""
+    if grid.contains_point(*goal_ne):
+        return goal_ne, False
+    inset = 0.5 * grid.cell_m
+    lo_n, lo_e = grid.origin_north_m + inset, grid.origin_east_m + inset
+    hi_n = grid.origin_north_m + grid.rows * grid.cell_m - inset
+    hi_e = grid.origin_east_m + grid.cols * grid.cell_m - inset
+    vn, ve = vehicle_ne
+    dn, de = goal_ne[0] - vn, goal_ne[1] - ve
+    t = 1.0
+    for start, delta, lo, hi in ((vn, dn, lo_n, hi_n), (ve, de, lo_e, hi_e)):
+        if delta > 0:
+            t = min(t, (hi - start) / delta)
+        elif delta < 0:
+            t = min(t, (lo - start) / delta)
+    t = max(t, 0.0)
+    n = min(max(vn + t * dn, lo_n), hi_n)
+    e = min(max(ve + t * de, lo_e), hi_e)
+    return (n, e), True
+
+
+def _polyline_length(points: np.ndarray) -> float:
+    if len(points) < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(points, axis=0).T).sum())

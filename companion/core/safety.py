@@ -1,0 +1,189 @@
+"""Safety: the one place that maps each condition to an action and a message.
+
+    decision = decide(SafetyInputs(now_s=now, telemetry_time_s=last_position_s, ...), config.safety)
+    if should_announce(previous, decision): send STATUSTEXT(decision.severity, decision.text)
+
+`decide` is a pure decision table. The conditions, in priority order (the
+first that holds wins; the order says which danger dominates):
+
+====  ====================  ====================  ===========================================
+ #    reason                action                why this rank
+====  ====================  ====================  ===========================================
+ 1    pilot_mode_change     STOP_COMMANDING       the pilot (or an autopilot failsafe) has
+                                                  taken over: anything we send fights them;
+                                                  never switch back by ourselves
+ 2    telemetry_stale       HOLD                  no position newer than telemetry_timeout_s
+                                                  (or none yet): every other check is blind;
+                                                  stop path setpoints, hold the last position
+ 3    outside_geofence      RETURN_INSIDE         the fence is never to be exceeded: head for
+                                                  the nearest point inside (Guidance.clamp)
+ 4    boxed_in              HOLD                  StartBlocked: no free cell reachable at all
+ 5    no_path               HOLD                  NoPath: no route around the keep-outs
+ 6    plan_invalid          HOLD                  the planner rejected its input (InvalidInput)
+                                                  or failed unexpectedly (PlannerCrashed)
+ 7    no_plan               HOLD                  no plan yet
+ 8    plan_stale            HOLD                  the last plan is older than plan_timeout_s
+ 9    animal_approaching    ESCAPE                the start is inside a keep-out (an animal
+                                                  came close): follow the plan's escape leg,
+                                                  the shortest way out
+10    goal_in_zone          WAIT                  the goal is inside a keep-out: fly to the
+                                                  nearest safe point, hold there, continue
+                                                  when it clears (the next plans say so)
+11    nominal               FOLLOW                follow the plan
+====  ====================  ====================  ===========================================
+
+HOLD means: keep streaming setpoints (PX4 leaves OFFBOARD without them) but
+only a position hold, never the path. Texts fit MAVLink's STATUSTEXT (50
+characters); severities are MAV_SEVERITY values.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+from companion.core.config import SafetyConfig
+
+# STATUSTEXT (#253) text is char[50], "without null termination character"
+# (common.xml; mavlink_msg_statustext.h MAVLINK_MSG_STATUSTEXT_FIELD_TEXT_LEN 50;
+# pymavlink 2.4.50 array_lengths [0, 50, 0, 0]). Severity is MAV_SEVERITY (RFC 5424).
+STATUSTEXT_MAX_CHARS = 50
+
+
+class Severity(enum.IntEnum):
+    """MAV_SEVERITY (common.xml)."""
+    EMERGENCY = 0
+    ALERT = 1
+    CRITICAL = 2
+    ERROR = 3
+    WARNING = 4
+    NOTICE = 5
+    INFO = 6
+    DEBUG = 7
+
+
+class Action(str, enum.Enum):
+    STOP_COMMANDING = "stop_commanding"   # send no setpoints or mode commands at all
+    HOLD = "hold"                         # stream a position hold, not the path
+    RETURN_INSIDE = "return_inside"       # stream a setpoint clamped into the geofence
+    ESCAPE = "escape"                     # follow the plan: it leads out of the zone first
+    WAIT = "wait"                         # follow the plan to the safe point and hold there
+    FOLLOW = "follow"                     # follow the plan
+
+    @property
+    def sends_path(self) -> bool:
+        """Does this action stream the plan's path setpoints?"""
+        return self in (Action.ESCAPE, Action.WAIT, Action.FOLLOW)
+
+    @property
+    def sends_setpoints(self) -> bool:
+        return self is not Action.STOP_COMMANDING
+
+
+class Reason(str, enum.Enum):
+    PILOT_MODE_CHANGE = "pilot_mode_change"
+    TELEMETRY_STALE = "telemetry_stale"
+    OUTSIDE_GEOFENCE = "outside_geofence"
+    BOXED_IN = "boxed_in"
+    NO_PATH = "no_path"
+    PLAN_INVALID = "plan_invalid"
+    NO_PLAN = "no_plan"
+    PLAN_STALE = "plan_stale"
+    ANIMAL_APPROACHING = "animal_approaching"
+    GOAL_IN_ZONE = "goal_in_zone"
+    NOMINAL = "nominal"
+
+
+@dataclass(frozen=True)
+class SafetyDecision:
+    action: Action
+    reason: Reason
+    text: str
+    severity: Severity
+
+    def __post_init__(self) -> None:
+        if len(self.text.encode("utf-8")) > STATUSTEXT_MAX_CHARS:
+            raise ValueError(f"STATUSTEXT longer than {STATUSTEXT_MAX_CHARS} bytes: {self.text!r}")
+
+
+# The table: reason -> (action, text, severity). Order of checks is in decide().
+TABLE: dict[Reason, tuple[Action, str, Severity]] = {
+    Reason.PILOT_MODE_CHANGE: (Action.STOP_COMMANDING, "Mode changed by pilot: companion stopped", Severity.WARNING),
+    Reason.TELEMETRY_STALE: (Action.HOLD, "Telemetry lost: holding position", Severity.CRITICAL),
+    Reason.OUTSIDE_GEOFENCE: (Action.RETURN_INSIDE, "Outside geofence: returning inside", Severity.CRITICAL),
+    Reason.BOXED_IN: (Action.HOLD, "Boxed in by animal zones: holding", Severity.ERROR),
+    Reason.NO_PATH: (Action.HOLD, "No path around animals: holding", Severity.ERROR),
+    Reason.PLAN_INVALID: (Action.HOLD, "Planner failed: holding", Severity.ERROR),
+    Reason.NO_PLAN: (Action.HOLD, "Waiting for a plan: holding", Severity.NOTICE),
+    Reason.PLAN_STALE: (Action.HOLD, "Plan out of date: holding", Severity.WARNING),
+    Reason.ANIMAL_APPROACHING: (Action.ESCAPE, "Animal approaching: moving away", Severity.WARNING),
+    Reason.GOAL_IN_ZONE: (Action.WAIT, "Goal in animal zone: waiting at safe point", Severity.NOTICE),
+    Reason.NOMINAL: (Action.FOLLOW, "Path clear: following mission", Severity.INFO),
+}
+
+# Planner exception class names (companion.core.errors) -> reason.
+PLAN_ERRORS: dict[str, Reason] = {
+    "StartBlocked": Reason.BOXED_IN,
+    "GoalBlocked": Reason.NO_PATH,
+    "NoPath": Reason.NO_PATH,
+    "PlanningError": Reason.NO_PATH,
+    "InvalidInput": Reason.PLAN_INVALID,
+    "PlannerCrashed": Reason.PLAN_INVALID,     # navigator caught an unexpected error
+}
+
+
+@dataclass(frozen=True)
+class SafetyInputs:
+    """What the node knows, as plain values (times on the node's clock).
+
+    `plan_error` is the class name of the last planning failure (None: the
+    last attempt succeeded); `plan_time_s` is when the plan in use was made;
+    the flags describe that plan."""
+    now_s: float
+    telemetry_time_s: float | None = None
+    pilot_mode_change: bool = False
+    outside_geofence: bool = False
+    plan_time_s: float | None = None
+    plan_error: str | None = None
+    start_escaped: bool = False
+    goal_substituted: bool = False
+
+
+def decide(inputs: SafetyInputs, config: SafetyConfig | None = None) -> SafetyDecision:
+    """The action for this moment; see the table in the module docstring."""
+    return decision_for(_reason(inputs, config or SafetyConfig()))
+
+
+def decision_for(reason: Reason) -> SafetyDecision:
+    action, text, severity = TABLE[reason]
+    return SafetyDecision(action, reason, text, severity)
+
+
+def _reason(i: SafetyInputs, cfg: SafetyConfig) -> Reason:
+    if i.pilot_mode_change:
+        return Reason.PILOT_MODE_CHANGE
+    if (i.telemetry_time_s is None or not math.isfinite(i.telemetry_time_s)
+            or i.now_s - i.telemetry_time_s > cfg.telemetry_timeout_s):
+        return Reason.TELEMETRY_STALE
+    if i.outside_geofence:
+        return Reason.OUTSIDE_GEOFENCE
+    if i.plan_error is not None:
+        return PLAN_ERRORS.get(i.plan_error, Reason.NO_PATH)
+    if i.plan_time_s is None:
+        return Reason.NO_PLAN
+    if i.now_s - i.plan_time_s > cfg.plan_timeout_s:
+        return Reason.PLAN_STALE
+    if i.start_escaped:
+        return Reason.ANIMAL_APPROACHING
+    if i.goal_substituted:
+        return Reason.GOAL_IN_ZONE
+    return Reason.NOMINAL
+
+
+def should_announce(previous: SafetyDecision | None, current: SafetyDecision) -> bool:
+    """Send a STATUSTEXT when the reason changes (not every tick); the first
+    decision is announced unless it is nominal."""
+    if previous is None:
+        return current.reason is not Reason.NOMINAL
+    return previous.reason is not current.reason

@@ -1,0 +1,196 @@
+"""A* on a bare boolean grid: the planning core's search.
+
+``astar(blocked, start, goal)`` plans an 8-connected path of cells on a 2-D
+numpy bool array (True = blocked), indexed ``[row, col]``.
+
+Model
+-----
+* Moves go to the 8 neighbours; a diagonal move needs both orthogonal
+  neighbours free (no corner cutting), so a path never squeezes between two
+  blocked cells that touch at a corner.
+* ``mode="octile"`` (default): straight moves cost 1, diagonal sqrt(2); the
+  octile heuristic ``max(dr, dc) + (sqrt(2) - 1) * min(dr, dc)`` is admissible
+  and consistent, so ``Path.cost`` is the optimal length.
+* ``mode="paper"``: the paper's exact model (§3.3): diagonal moves cost 1.4
+  and the heuristic is Manhattan, ``h = D * (|dr| + |dc|)`` with D = 1. That
+  heuristic is NOT admissible on an 8-connected grid (it overestimates
+  diagonal distances), so paper-mode paths can be longer than optimal — as in
+  the paper. Closed cells are never reopened (§3.4).
+* ``cost`` (optional, float array of the grid's shape, >= 0): a move into cell
+  c costs ``step_length * (1 + cost[c])``. Since every move costs at least its
+  length, the octile heuristic stays admissible. Use it for a Nav2-style decay
+  band around the hard keep-out.
+
+Tie-breaking (deterministic): the open list is ordered by f = g + h, then
+larger g (prefer the cell further along; g compared after rounding to
+float32), then lower row-major index ``row * cols + col``. That is a total
+order, so the result is independent of implementation details;
+tests/reference_search.py reproduces it exactly.
+
+Awkward cases (``escape=True``, the default)
+--------------------------------------------
+* Start blocked: the path first leads out along the shortest way (through
+  blocked cells, all 8 moves allowed) to the nearest free cell, then on to
+  the goal; ``start_escaped`` is True.
+* Goal blocked: the path ends at the free cell reachable from the (escaped)
+  start that is nearest to the goal by Euclidean cell distance (ties: lower
+  path cost, then row-major order); ``goal_substituted`` is True and
+  ``Path.goal`` is the cell reached.
+* Goal free but unreachable: ``NoPath``.
+* With ``escape=False`` a blocked start or goal raises ``StartBlocked`` /
+  ``GoalBlocked``; so does a grid where no free cell can be reached at all.
+* Bad arguments raise ``InvalidInput`` naming the argument and value.
+
+The kernel (companion.core._astar, C) reuses one workspace between calls and holds
+the GIL while it runs.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from dataclasses import dataclass
+
+import numpy as np
+
+from companion.core import _astar
+from companion.core.errors import GoalBlocked, InvalidInput, NoPath, StartBlocked
+
+__all__ = ["Path", "astar", "MODES", "validate_grid", "validate_cell"]
+
+_MAX_CELLS = 2**31 - 1
+_H_OCTILE = 0
+_H_MANHATTAN = 1
+
+# mode -> (diagonal step length, kernel heuristic)
+MODES: dict[str, tuple[float, int]] = {
+    "octile": (math.sqrt(2.0), _H_OCTILE),
+    "paper": (1.4, _H_MANHATTAN),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Path:
+    """A planned path. ``cells`` is an (N, 2) int64 array of (row, col) from
+    start to ``goal`` inclusive (read-only); ``cost`` its length under the
+    mode's move costs and the cost layer; ``expanded`` the number of cells the
+    searches closed (escape and goal substitution included)."""
+
+    cells: np.ndarray
+    cost: float
+    expanded: int
+    start_escaped: bool
+    goal_substituted: bool
+    goal: tuple[int, int]
+
+
+def _cells(data: bytes) -> np.ndarray:
+    return np.frombuffer(data, dtype=np.int64).reshape(-1, 2)
+
+
+def _index(name: str, value: object, item: object) -> int:
+    if type(item) is int:
+        return item
+    if isinstance(item, (bool, np.bool_)):
+        raise InvalidInput(name, value, "must be a (row, col) pair of integers, not booleans")
+    try:
+        return operator.index(item)
+    except TypeError:
+        raise InvalidInput(name, value, "must be a (row, col) pair of integers") from None
+
+
+def validate_cell(name: str, value: object, rows: int, cols: int) -> tuple[int, int]:
+    """``value`` as an in-grid (row, col) pair of ints, else InvalidInput(name)."""
+    try:
+        r, c = value  # type: ignore[misc]
+    except (TypeError, ValueError):
+        raise InvalidInput(name, value, "must be a (row, col) pair of integers") from None
+    r = _index(name, value, r)
+    c = _index(name, value, c)
+    if not (0 <= r < rows and 0 <= c < cols):
+        raise InvalidInput(name, value, f"outside the grid of {rows} rows x {cols} cols")
+    return r, c
+
+
+def validate_grid(blocked: object) -> np.ndarray:
+    """``blocked`` as a C-contiguous 2-D bool array (copied only when it is a
+    non-contiguous view), else InvalidInput("blocked")."""
+    if not isinstance(blocked, np.ndarray):
+        raise InvalidInput("blocked", type(blocked).__name__, "must be a 2-D numpy bool array")
+    if blocked.dtype != np.bool_:
+        raise InvalidInput("blocked", f"array of dtype {blocked.dtype}", "must have dtype bool")
+    if blocked.ndim != 2 or blocked.shape[0] == 0 or blocked.shape[1] == 0:
+        raise InvalidInput("blocked", f"array of shape {blocked.shape}", "must be 2-D and non-empty")
+    if blocked.size > _MAX_CELLS:
+        raise InvalidInput("blocked", f"array of shape {blocked.shape}",
+                           f"more than {_MAX_CELLS} cells (the kernel's 32-bit cell index)")
+    if not blocked.flags.c_contiguous:
+        blocked = np.ascontiguousarray(blocked)
+    return blocked
+
+
+def _check_cost(cost: object, shape: tuple[int, int]) -> np.ndarray:
+    if not isinstance(cost, np.ndarray):
+        raise InvalidInput("cost", type(cost).__name__, "must be a numpy float array or None")
+    if cost.shape != shape:
+        raise InvalidInput("cost", f"array of shape {cost.shape}", f"must have the grid's shape {shape}")
+    if cost.dtype.kind not in "iuf":
+        raise InvalidInput("cost", f"array of dtype {cost.dtype}", "must be a real-valued array")
+    cost = np.ascontiguousarray(cost, dtype=np.float64)
+    ok = np.isfinite(cost)
+    ok &= cost >= 0.0
+    if not ok.all():
+        r, c = np.unravel_index(int(np.argmin(ok)), shape)
+        raise InvalidInput("cost", f"cost[{r}, {c}] = {cost[r, c]}", "every cell must be finite and >= 0")
+    return cost
+
+
+def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
+          mode: str = "octile", cost: np.ndarray | None = None, escape: bool = True) -> Path:
+    """Plan from ``start`` to ``goal`` (both (row, col)) on ``blocked``; see the
+    module docstring for the model, tie-breaking and the awkward cases."""
+    blocked = validate_grid(blocked)
+    rows, cols = blocked.shape
+    try:
+        diag, heuristic = MODES[mode]
+    except (KeyError, TypeError):
+        raise InvalidInput("mode", mode, f"must be one of {sorted(MODES)}") from None
+    s = validate_cell("start", start, rows, cols)
+    g = validate_cell("goal", goal, rows, cols)
+    if cost is not None:
+        cost = _check_cost(cost, (rows, cols))
+
+    escaped = substituted = False
+    prefix = None
+    prefix_cost = 0.0
+    expanded = 0
+    if blocked[s]:
+        if not escape:
+            raise StartBlocked(s)
+        out = _astar.escape(blocked, cost, rows, cols, s[0] * cols + s[1], diag)
+        if out is None:
+            raise StartBlocked(s, "start cell is blocked and the grid has no free cell")
+        data, prefix_cost, expanded = out
+        prefix = _cells(data)
+        s = (int(prefix[-1, 0]), int(prefix[-1, 1]))
+        escaped = True
+    if blocked[g]:
+        if not escape:
+            raise GoalBlocked(g)
+        best, n = _astar.nearest(blocked, cost, rows, cols, s[0] * cols + s[1],
+                                 g[0] * cols + g[1], diag)
+        expanded += n
+        g = divmod(best, cols)
+        substituted = True
+
+    data, length, n = _astar.astar(blocked, cost, rows, cols, s[0] * cols + s[1],
+                                   g[0] * cols + g[1], diag, heuristic)
+    expanded += n
+    if data is None:
+        raise NoPath(s, g, expanded)  # s: the escaped start when the start was blocked
+    cells = _cells(data)
+    if prefix is not None:
+        cells = np.concatenate((prefix, cells[1:]))
+        cells.flags.writeable = False
+        length += prefix_cost
+    return Path(cells, length, expanded, escaped, substituted, g)

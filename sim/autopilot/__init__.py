@@ -1,0 +1,5 @@
+"""The MAVLink-speaking autopilot stand-in: PX4 and ArduPilot Copter flight
+logic (`px4`, `ardupilot`, shared `modes`), command answers, parameters,
+setpoint handling, telemetry and its streams.
+May import: `sim.physics`, `companion.core`, `companion.mavlink` (the dialect).
+"""

@@ -1,0 +1,272 @@
+"""PX4's flight logic: commander's modes, arming and failsafes for a multicopter without RC.
+
+PX4 (docs.px4.io/main/en/flight_modes/offboard.md, .../config/safety.md,
+.../advanced_config/prearm_arm_disarm.md; PX4-Autopilot src/modules/commander):
+* custom_mode packs main mode in bits 16-23, sub mode in 24-31
+  (src/modules/commander/px4_custom_mode.h).
+* OFFBOARD needs the offboard signal: a setpoint received within COM_OF_LOSS_T
+  (HealthAndArmingChecks/checks/offboardCheck.cpp); the v1.14-v1.16 docs add
+  "PX4 enables offboard control only after receiving the signal for more than
+  a second" -- SIM_OFB_WARM_T (default 1 s) emulates that stricter rule.
+* Offboard loss: after COM_OF_LOSS_T without a setpoint the COM_OBL_RC_ACT
+  failsafe runs; its 0-2 (Position/Altitude/Manual) need RC, and with no RC
+  PX4 v1.17 takes the RC-loss action NAV_RCL_ACT instead (PR #26289): Return
+  by default. Most failsafes first hold for COM_FAIL_ACT_T (5 s) "to give the
+  user time to notice" (safety.md), then act.
+* Arming is refused until the estimator has a position; auto-disarm after
+  COM_DISARM_PRFLT (10 s) without takeoff and COM_DISARM_LAND (2 s) after
+  landing (prearm_arm_disarm.md).
+* TAKEOFF climbs to MIS_TAKEOFF_ALT (or NAV_TAKEOFF's AMSL param7) and then
+  switches to HOLD; RTL climbs to RTL_RETURN_ALT, flies home, lands, disarms.
+"""
+
+from __future__ import annotations
+
+import math
+
+from sim.physics.controller import ControlTarget
+from sim.physics.dynamics import QuadState
+from sim.autopilot.modes import (ACCEPTED, DENIED, SEVERITY_CRITICAL, SEVERITY_INFO, TAKEOFF_REACHED_M,
+                       TEMPORARILY_REJECTED, Decision, FlightLogic, Mode, hold_at)
+from sim.autopilot.params import ParamStore
+
+
+class Px4Logic(FlightLogic):
+    """PX4 v1.14+ commander behaviour for a multicopter without RC."""
+    DISARM_REFUSED = Decision(DENIED, "Disarming denied: not landed")
+    DISARMED_TEXT = "Disarmed by external command"
+
+    flavor = "px4"
+    # main, sub (px4_custom_mode.h)
+    MODE_NUMBERS = {
+        Mode.MANUAL: (1, 0), Mode.ALTCTL: (2, 0), Mode.POSCTL: (3, 0), Mode.OFFBOARD: (6, 0),
+        Mode.STABILIZE: (7, 0), Mode.TAKEOFF: (4, 2), Mode.HOLD: (4, 3), Mode.RTL: (4, 5),
+        Mode.LAND: (4, 6),
+    }
+    NEEDS_POSITION = frozenset({Mode.POSCTL, Mode.OFFBOARD, Mode.TAKEOFF, Mode.HOLD, Mode.RTL,
+                                Mode.LAND})
+    NEEDS_RC = frozenset({Mode.MANUAL, Mode.ALTCTL, Mode.POSCTL, Mode.STABILIZE})
+    armable_modes = frozenset({Mode.POSCTL, Mode.OFFBOARD, Mode.TAKEOFF, Mode.HOLD})
+    # COM_OBL_RC_ACT / NAV_RCL_ACT values -> mode (None = disarm / terminate)
+    OBL_ACTIONS = {0: Mode.POSCTL, 1: Mode.ALTCTL, 2: Mode.MANUAL, 3: Mode.RTL, 4: Mode.LAND,
+                   5: Mode.HOLD, 6: "terminate", 7: "disarm"}
+    RCL_ACTIONS = {0: Mode.HOLD, 1: Mode.HOLD, 2: Mode.RTL, 3: Mode.LAND, 5: "terminate", 6: "disarm"}
+
+    def __init__(self, params: ParamStore):
+        super().__init__(params, Mode.HOLD)
+        self.last_setpoint_s: float | None = None
+        self.stream_since_s: float | None = None
+        self.offboard_target: ControlTarget | None = None
+        self._failsafe_action = None
+        self._failsafe_at_s: float | None = None
+        self._taking_off = False
+        self._takeoff_down_m = 0.0
+        self._rtl_phase = "climb"
+        self._rtl_phase_since = 0.0
+        self.terminated = False
+
+    @staticmethod
+    def pack_custom_mode(main: int, sub: int) -> int:
+        return (main << 16) | (sub << 24)
+
+    def custom_mode(self) -> int:
+        main, sub = self.MODE_NUMBERS[self.mode]
+        return self.pack_custom_mode(main, sub)
+
+    def mode_from_numbers(self, main: int, sub: int) -> Mode | None:
+        for mode, (m, s) in self.MODE_NUMBERS.items():
+            if m == main and (s == sub or (main != 4 and sub == 0)):
+                return mode
+        if main == 4 and sub == 0:
+            return None
+        return None
+
+    # --- offboard signal --------------------------------------------------------------
+    def offboard_signal(self, now: float) -> bool:
+        return self.last_setpoint_s is not None and \
+            now - self.last_setpoint_s <= self.params["COM_OF_LOSS_T"]
+
+    def external_setpoint(self, now: float, target: ControlTarget) -> None:
+        """A valid SET_POSITION_TARGET_*: proof of life in any mode, flown only in OFFBOARD."""
+        # A stream is unbroken while setpoints come at >= 2 Hz (offboard.md "proof of life").
+        if self.last_setpoint_s is None or now - self.last_setpoint_s > 0.5:
+            self.stream_since_s = now
+        self.last_setpoint_s = now
+        if self.mode == Mode.OFFBOARD:
+            self.offboard_target = target
+        elif self.offboard_target is None:
+            self.offboard_target = target
+
+    # --- requests ----------------------------------------------------------------------
+    def arm(self, now: float, state: QuadState, force: bool = False) -> Decision:
+        if self.armed:
+            return Decision(ACCEPTED)
+        if not force:
+            if not self.estimator_ready(now):
+                return Decision(TEMPORARILY_REJECTED,
+                                "Arming denied: estimator not ready (no position yet)")
+            if self.mode not in self.armable_modes:
+                return Decision(TEMPORARILY_REJECTED,
+                                f"Arming denied: not possible in {self.mode.value} mode")
+            if self.mode == Mode.OFFBOARD and not self.offboard_signal(now):
+                return Decision(TEMPORARILY_REJECTED, "Arming denied: no offboard signal")
+        self._do_arm(now, state)
+        self.say(SEVERITY_INFO, "Armed by external command")
+        return Decision(ACCEPTED)
+
+    def set_mode(self, now: float, state: QuadState, mode: Mode | None) -> Decision:
+        if mode is None or mode not in self.MODE_NUMBERS:
+            return Decision(DENIED, "Unsupported mode")
+        if mode in self.NEEDS_POSITION and not self.estimator_ready(now):
+            return Decision(TEMPORARILY_REJECTED, f"Switching to {mode.value} is currently not "
+                            "possible: no position")
+        if mode in self.NEEDS_RC:
+            return Decision(TEMPORARILY_REJECTED,
+                            f"Switching to {mode.value} is currently not possible: no RC")
+        if mode == Mode.OFFBOARD:
+            if not self.offboard_signal(now):
+                return Decision(TEMPORARILY_REJECTED,
+                                "Switching to Offboard is currently not possible: no setpoints")
+            since = now if self.stream_since_s is None else self.stream_since_s
+            if now - since < self.params["SIM_OFB_WARM_T"]:
+                return Decision(TEMPORARILY_REJECTED,
+                                "Switching to Offboard is currently not possible: stream too short")
+        self._clear_failsafe()
+        self._switch(now, state, mode)
+        return Decision(ACCEPTED)
+
+    def takeoff(self, now: float, state: QuadState, altitude_amsl_m: float,
+                home_amsl_m: float) -> Decision:
+        if not self.estimator_ready(now):
+            return Decision(TEMPORARILY_REJECTED, "Takeoff denied: no position")
+        height = self.params["MIS_TAKEOFF_ALT"]
+        if math.isfinite(altitude_amsl_m):
+            height = altitude_amsl_m - home_amsl_m
+        home_down = self.home_ned[2] if self.home_ned else state.down_m
+        self._clear_failsafe()
+        self._switch(now, state, Mode.TAKEOFF)
+        self._takeoff_down_m = home_down - max(height, 1.0)
+        return Decision(ACCEPTED)
+
+    def land(self, now: float, state: QuadState) -> Decision:
+        return self.set_mode(now, state, Mode.LAND)
+
+    def rtl(self, now: float, state: QuadState) -> Decision:
+        return self.set_mode(now, state, Mode.RTL)
+
+    def reposition(self, now: float, state: QuadState, north_m: float, east_m: float, down_m: float,
+                   yaw_rad: float | None = None) -> Decision:
+        """MAV_CMD_DO_REPOSITION: Hold mode, flying to (and then holding) a new point."""
+        if not self.armed or self._landed(state):
+            return Decision(TEMPORARILY_REJECTED, "Reposition denied: not flying")
+        self._clear_failsafe()
+        self._switch(now, state, Mode.HOLD)
+        self._hold_goal = (north_m, east_m, down_m)
+        if yaw_rad is not None:
+            self._hold_target = hold_at(state, yaw_rad)
+        return Decision(ACCEPTED)
+
+    def _switch(self, now: float, state: QuadState, mode: Mode) -> None:
+        self._last_now = now
+        self._enter(mode, state)
+        self._taking_off = mode == Mode.TAKEOFF
+
+    # --- failsafe ----------------------------------------------------------------------
+    def _clear_failsafe(self) -> None:
+        self._failsafe_action, self._failsafe_at_s = None, None
+
+    def _resolve_offboard_loss_action(self):
+        action = self.OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"]), Mode.RTL)
+        if action in self.NEEDS_RC:     # no RC in the sim: the RC-loss action runs
+            action = self.RCL_ACTIONS.get(int(self.params["NAV_RCL_ACT"]), Mode.RTL)
+        return action
+
+    def _trigger_failsafe(self, now: float, state: QuadState, what: str, action) -> None:
+        name = action.value if isinstance(action, Mode) else action
+        self.failsafes.append((now, f"{what}: {name}"))
+        delay = self.params["COM_FAIL_ACT_T"]
+        if delay > 0 and action not in (Mode.HOLD, "disarm", "terminate") and not self._landed(state):
+            self.say(SEVERITY_CRITICAL, f"Failsafe activated: {what}, {name} in {delay:g} s")
+            self._switch(now, state, Mode.HOLD)
+            self._failsafe_action, self._failsafe_at_s = action, now + delay
+        else:
+            self.say(SEVERITY_CRITICAL, f"Failsafe activated: {what}, {name}")
+            self._apply_failsafe(now, state, action)
+
+    def _apply_failsafe(self, now: float, state: QuadState, action) -> None:
+        self._clear_failsafe()
+        if action == "disarm":
+            self._do_disarm(now, "Disarmed by failsafe")
+        elif action == "terminate":
+            self.terminated = True
+            self._do_disarm(now, "Flight termination")
+        else:
+            self._switch(now, state, action)
+
+    # --- the periodic update -----------------------------------------------------------
+    def update(self, now: float, state: QuadState, dt: float) -> ControlTarget | None:
+        self._last_now = now
+        if self.estimator_ready(now) and self.home_ned is None:
+            self._set_home(state)
+        self._track_landing(now, state)
+        if self.mode == Mode.OFFBOARD and not self.offboard_signal(now):
+            self._trigger_failsafe(now, state, "offboard control lost",
+                                   self._resolve_offboard_loss_action())
+        if self._failsafe_at_s is not None and now >= self._failsafe_at_s:
+            self._apply_failsafe(now, state, self._failsafe_action)
+        self._auto_disarm(now, state)
+        if not self.armed:
+            return None
+        return self._fly(now, state, dt)
+
+    def _auto_disarm(self, now: float, state: QuadState) -> None:
+        if not self.armed or self.landed_since_s is None:
+            return
+        if not self.has_taken_off:
+            limit = self.params["COM_DISARM_PRFLT"]
+            if limit >= 0 and now - self.arm_time_s >= limit and not self._taking_off_now(state):
+                self._do_disarm(now, "Disarmed by auto preflight disarming")
+        else:
+            limit = self.params["COM_DISARM_LAND"]
+            if limit >= 0 and now - self.landed_since_s >= limit:
+                self._do_disarm(now, "Disarmed by landing")
+
+    def _taking_off_now(self, state: QuadState) -> bool:
+        return self.mode == Mode.TAKEOFF and self._carrot is not None and \
+            self._carrot.down_m < state.down_m - 0.05
+
+    def _fly(self, now: float, state: QuadState, dt: float) -> ControlTarget | None:
+        p = self.params
+        mode = self.mode
+        if mode == Mode.OFFBOARD:
+            return self.offboard_target
+        if mode == Mode.TAKEOFF:
+            carrot = self._carrot
+            carrot.advance((carrot.north_m, carrot.east_m, self._takeoff_down_m), 0.0,
+                           p["MPC_TKO_SPEED"], p["MPC_Z_VEL_MAX_DN"], dt)
+            if abs(state.down_m - self._takeoff_down_m) < TAKEOFF_REACHED_M:
+                self.say(SEVERITY_INFO, "Takeoff complete, holding")
+                self._switch(now, state, Mode.HOLD)
+                self._hold_target = ControlTarget(carrot.north_m, carrot.east_m, self._takeoff_down_m,
+                                                 0.0, 0.0, 0.0, yaw_rad=self._hold_target.yaw_rad)
+                return self._hold_target
+            return carrot.target(self._hold_target.yaw_rad)
+        if mode == Mode.LAND:
+            if self._landed(state):
+                return None
+            return self._descend(state, dt, self._hold_target.north_m, self._hold_target.east_m,
+                                 p["MPC_LAND_SPEED"], p["MPC_Z_VEL_MAX_DN"])
+        if mode == Mode.RTL:
+            if self._rtl_phase == "land" and self._landed(state):
+                return None
+            return self._fly_home(now, state, dt, p["RTL_RETURN_ALT"], p["MPC_XY_CRUISE"],
+                                  p["MPC_Z_VEL_MAX_UP"], p["MPC_Z_VEL_MAX_DN"], p["MPC_LAND_SPEED"],
+                                  max(p["RTL_LAND_DELAY"], 0.0))
+        # HOLD, POSCTL (sticks centred): hold where the mode started; on the ground stay there
+        if self._landed(state) and not self.has_taken_off:
+            return None
+        if mode == Mode.HOLD and self._hold_goal is not None:    # a DO_REPOSITION in progress
+            self._carrot.advance(self._hold_goal, p["MPC_XY_CRUISE"], p["MPC_Z_VEL_MAX_UP"],
+                                 p["MPC_Z_VEL_MAX_DN"], dt)
+            return self._carrot.target(self._hold_target.yaw_rad)
+        return self._hold_target

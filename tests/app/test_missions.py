@@ -1,0 +1,124 @@
+"""Whole missions, sim and companion stepped together (companion.app.lockstep): the
+SITL's ground truth judges every flight, independent of what the companion
+believes. Given a scenario / When the companion flies it / Then ..."""
+
+import dataclasses
+
+import pytest
+
+from companion.mavlink import codec as mav
+from companion.mavlink.codec import Codec
+from companion.core.telemetry import CopterMode, Px4AutoSubMode, Px4MainMode
+from companion.core.node import Phase
+from companion.app.lockstep import fly
+from sim.scenario import load_scenario, scenarios_dir
+
+
+def scenario(name, **changes):
+    sc = load_scenario(scenarios_dir() / f"{name}.yaml")
+    return dataclasses.replace(sc, **changes) if changes else sc
+
+
+def disturbed(report):
+    return [(a["id"], a["min_horizontal_m"]) for a in report["animals"] if a["disturbances"]]
+
+
+@pytest.mark.parametrize("flavor", ["px4", "ardupilot"])
+def test_default_survey_completes_without_disturbing_any_animal(flavor):
+    result = fly(scenario("default"), flavor)
+    assert result.mission_complete, result.report["companion"]["events"][-5:]
+    assert result.report["disturbances"] == 0, disturbed(result.report)
+    assert result.node.phase is Phase.DONE           # landed at home, LAND mode in
+    assert result.world.state.on_ground
+
+
+BOTH = pytest.mark.parametrize("flavor", ["px4", "ardupilot"])
+
+
+@BOTH
+def test_classic_astar_of_the_paper_disturbs_the_herd(flavor):
+    """The paper's point, measured: n = 0 plans through the alert distance."""
+    result = fly(scenario("default"), flavor, classic=True)
+    assert result.mission_complete
+    assert result.report["disturbances"] > 0
+    assert any(animal.startswith("elephant") for animal, _ in disturbed(result.report))
+
+
+@BOTH
+def test_animal_walking_at_the_hovering_drone_makes_it_retreat(flavor):
+    result = fly(scenario("approaching_animal"), flavor, time_limit_s=300)
+    assert result.report["disturbances"] == 0, disturbed(result.report)
+    events = [e["text"] for e in result.report["companion"]["events"]]
+    assert "Animal approaching: moving away" in events
+    elephant = result.report["animals"][0]
+    assert elephant["min_horizontal_m"] >= elephant["alert_radius_m"]
+
+
+@BOTH
+def test_goal_inside_an_alert_zone_waits_at_a_safe_point_then_completes(flavor):
+    result = fly(scenario("goal_in_zone"), flavor)
+    events = [e["text"] for e in result.report["companion"]["events"]]
+    assert "Goal in animal zone: waiting at safe point" in events
+    assert result.mission_complete
+    assert result.report["disturbances"] == 0, disturbed(result.report)
+
+
+@BOTH
+def test_noisy_late_and_dropping_detector_still_disturbs_nobody(flavor):
+    base = scenario("approaching_animal")
+    harsh = dataclasses.replace(base.detector, position_sigma_m=6.0, velocity_sigma_m_s=0.6,
+                                latency_s=1.0, dropout_probability=0.4)
+    result = fly(dataclasses.replace(base, detector=harsh), flavor, time_limit_s=300)
+    assert result.report["disturbances"] == 0, disturbed(result.report)
+
+
+@BOTH
+def test_telemetry_loss_makes_the_companion_hold_position(flavor):
+    gap = (60.0, 63.0)
+    positions = []
+
+    def watch(world, node):
+        if gap[0] + 0.6 <= world.now <= gap[1] and node.last_setpoint is not None:
+            sp = node.last_setpoint
+            positions.append((sp.north_m, sp.east_m, sp.down_m))
+
+    result = fly(scenario("default"), flavor, time_limit_s=70,
+                 drop_telemetry=lambda t: gap[0] <= t < gap[1], world_hook=watch)
+    events = [e["text"] for e in result.report["companion"]["events"]]
+    assert "Telemetry lost: holding position" in events
+    assert positions and len(set(positions)) == 1       # one fixed hold point, no path progress
+    assert result.node.phase is Phase.MISSION           # and the survey resumes after it
+
+
+@pytest.mark.parametrize("flavor, pilot_mode", [("px4", (Px4MainMode.AUTO, Px4AutoSubMode.LOITER)),
+                                                ("ardupilot", (CopterMode.LOITER, None))])
+def test_pilot_mode_change_stops_the_companion_for_good(flavor, pilot_mode):
+    gcs = Codec(255, 190)
+    sent_after = []
+
+    def pilot(world, node):
+        if "gcs" not in world.endpoints:
+            world.add_endpoint("gcs", "normal")
+        if abs(world.now - 50.0) < 0.01:
+            main, sub = pilot_mode
+            msg = (mav.do_set_mode_px4(1, 1, main, sub) if flavor == "px4"
+                   else mav.do_set_mode_ardupilot(1, 1, main))
+            world.feed(gcs.encode(msg), "gcs")
+        world.drain("gcs")
+        if world.now > 52.0 and node.phase is Phase.STOPPED:
+            sent_after.append(node.last_setpoint)
+
+    result = fly(scenario("default"), flavor, time_limit_s=80, world_hook=pilot)
+    assert result.node.phase is Phase.STOPPED
+    assert any("companion stopped" in e["text"] for e in result.report["companion"]["events"])
+    assert len(set(map(id, sent_after))) <= 1           # no new setpoint after the takeover
+    assert result.world.autopilot.logic.mode.value != ("offboard" if flavor == "px4" else "guided")
+
+
+def test_px4_acking_every_mode_change_twice_changes_nothing():
+    """Some PX4 releases ack DO_SET_MODE twice (the MAVLink layer's ACCEPTED,
+    then the commander's answer): the node judges modes by HEARTBEAT only."""
+    result = fly(scenario("approaching_animal"), "px4", time_limit_s=40,
+                 param_overrides={"SIM_SETMODE_ACKS": 2})
+    assert result.node.phase in (Phase.MISSION, Phase.HOLDING)     # engaged, never stopped
+    assert result.world.autopilot.logic.mode.value == "offboard"

@@ -1,0 +1,98 @@
+"""The command line: `companion plan` (scenario and MovingAI), `paper`,
+and errors as one line on stderr with exit code 2."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from companion.cli.main import COMMANDS, main
+from tests.shared_data import MOVINGAI
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER = ROOT / "configs" / "plans" / "paper_14x10.yaml"
+DATA = MOVINGAI
+needs_arena = pytest.mark.skipif(not (DATA / "arena.map").exists(), reason="MovingAI data not present")
+
+
+def test_every_registered_command_is_listed_in_help(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    for name, _ in COMMANDS:
+        assert name in out
+
+
+def test_plan_prints_path_waypoints_length_clearance_expansions_time(capsys):
+    assert main(["plan", str(PAPER)]) == 0
+    out = capsys.readouterr().out
+    for word in ("path:", "length", "waypoints", "clearance", "expanded", "µs", "A1", "A2"):
+        assert word in out
+
+
+def test_plan_json_is_one_object(capsys):
+    assert main(["plan", str(PAPER), "--json"]) == 0
+    (line,) = capsys.readouterr().out.strip().splitlines()
+    d = json.loads(line)
+    assert d["start"] == [3, 2] and d["goal"] == [4, 9] and d["expanded"] > 0 and len(d["clearance"]) == 2
+
+
+def test_plan_png_is_written(tmp_path, capsys):
+    png = tmp_path / "plan.png"
+    assert main(["plan", str(PAPER), "--png", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_scenario_typo_is_one_line_on_stderr_and_exit_2(tmp_path, capsys):
+    f = tmp_path / "bad.yaml"
+    f.write_text("grid: {rows: 5, cols: 5}\nstart: [0, 0]\ngoal: [4, 4]\nanimals:\n  - {specis: koala, at: [1, 1]}\n")
+    assert main(["plan", str(f)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["companion plan: bad.yaml: animals[0].specis: unknown key 'specis' "
+                   "(expected one of ['at', 'confidence', 'name', 'radius_m', 'species'])"]
+
+
+def test_missing_file_and_bad_arguments_exit_2(tmp_path, capsys):
+    assert main(["plan", str(tmp_path / "none.yaml")]) == 2
+    assert main(["plan"]) == 2
+    assert main(["plan", str(PAPER), "--map", "x.map", "--scen", "x.scen"]) == 2
+    assert main(["plan", "--map", "x.map"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 4
+
+
+def test_no_path_is_one_line_and_exit_1(tmp_path, capsys):
+    f = tmp_path / "walled.yaml"
+    f.write_text("grid: {rows: 5, cols: 5}\nstart: [0, 0]\ngoal: [0, 4]\nobstacles:\n  - rect: [[0, 2], [4, 2]]\n")
+    assert main(["plan", str(f)]) == 1
+    assert "no path" in capsys.readouterr().err
+
+
+@needs_arena
+def test_movingai_prints_one_json_line_per_problem_then_a_summary(capsys):
+    assert main(["plan", "--map", str(DATA / "arena.map"), "--scen", str(DATA / "arena.map.scen"), "--json"]) == 0
+    lines = [json.loads(line) for line in capsys.readouterr().out.strip().splitlines()]
+    problems, summary = lines[:-1], lines[-1]
+    assert len(problems) == 130
+    assert all({"length", "optimal", "seconds"} <= p.keys() and p["ok"] for p in problems)
+    assert summary["summary"] and summary["mismatches"] == 0
+
+
+@needs_arena
+def test_movingai_length_mismatch_exits_non_zero(tmp_path, capsys):
+    shutil.copy(DATA / "arena.map", tmp_path / "arena.map")
+    lines = (DATA / "arena.map.scen").read_text().splitlines()
+    fields = lines[1].split("\t")
+    fields[8] = f"{float(fields[8]) + 0.01:.8f}"            # claim a wrong optimum
+    (tmp_path / "arena.map.scen").write_text("\n".join([lines[0], "\t".join(fields)]) + "\n")
+    assert main(["plan", "--map", str(tmp_path / "arena.map"), "--scen", str(tmp_path / "arena.map.scen")]) == 1
+    out = capsys.readouterr().out
+    assert "MISMATCH" in out and "1 mismatches" in out
+
+
+def test_paper_writes_the_figures_and_table(tmp_path, capsys):
+    assert main(["paper", "--out", str(tmp_path), "--runs", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "3.687" in out and "7.829" in out
+    assert {p.name for p in tmp_path.iterdir()} == {"fig8_n0.png", "fig9_n1.png", "fig10_n2.png"}

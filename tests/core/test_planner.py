@@ -1,0 +1,288 @@
+"""The planner: every path keeps every animal's keep-out (the continuous
+path, not just its cells), moving animals' predicted sweeps are avoided, a
+start inside a zone escapes the shortest way out, a goal inside one is
+replaced by the nearest safe point, and classic mode (n = 0) is the paper's
+comparison."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig, StaticZone
+from companion.core.errors import InvalidInput, NoPath
+from companion.core.inflation import polyline_clearance
+from companion.core.planner import Planner
+from companion.core.species import Species, SpeciesTable
+from companion.core.tracks import PredictedAnimal
+
+VOLE = Species("vole", alert_radius_m=5.0, min_altitude_m=60.0, provenance="test", confidence="high")
+TERN = Species("tern", alert_radius_m=5.0, min_altitude_m=10.0, overflight_allowed=True,
+               provenance="test", confidence="high")
+SPECIES = SpeciesTable({"vole": VOLE, "tern": TERN})
+
+# Exact radii: no uncertainty, margin or (practically) stopping distance, so a
+# vole's planned radius is its 5 m keep-out.
+EXACT = PlannerConfig(cell_m=1.0, window_margin_m=15.0, max_window_cells=200, horizon_s=20.0,
+                      margin_m=0.0, sigma_scale=0.0, max_decel_m_s2=1000.0, group_link_m=0.0)
+FENCE = GeofenceConfig(north_min_m=-100, north_max_m=100, east_min_m=-100, east_max_m=100)
+ALT = -20.0   # fly 20 m above the origin; animals on the ground (down 0)
+
+
+def planner(config: PlannerConfig = EXACT, fence: GeofenceConfig | None = FENCE, speed_m_s: float = 1.0,
+            **kw) -> Planner:
+    return Planner(config, SPECIES, geofence=fence, cruise_speed_m_s=speed_m_s, **kw)
+
+
+def vole(north, east, vn=0.0, ve=0.0, key=1, species="vole", sigma=0.0) -> PredictedAnimal:
+    return PredictedAnimal((0, key), species, 1.0, 0.0, north, east, 0.0, vn, ve, sigma, 0.0, 0.0)
+
+
+def clearance(plan, north, east) -> float:
+    """Smallest distance from a point to the plan's straight legs (metres)."""
+    return float(polyline_clearance(plan.waypoints_ned[:, :2], np.array([[north, east]]))[0])
+
+
+def ascii_zones(picture: str, cell_m: float = 1.0) -> tuple[list[StaticZone], dict[str, tuple[float, float]]]:
+    """'#' cells become 1-cell static boxes; letters mark points (cell centres).
+    North is up; the bottom-left character is the cell at north 0, east 0."""
+    rows = [line.strip() for line in picture.strip().splitlines()]
+    zones, marks = [], {}
+    for i, line in enumerate(reversed(rows)):
+        for j, ch in enumerate(line):
+            n, e = i * cell_m, j * cell_m
+            if ch == "#":
+                zones.append(StaticZone(north_min_m=n, north_max_m=n + cell_m, east_min_m=e, east_max_m=e + cell_m))
+            elif ch != ".":
+                marks[ch] = (n + cell_m / 2, e + cell_m / 2)
+    return zones, marks
+
+
+def test_path_goes_around_an_animal_and_its_straight_legs_keep_the_keep_out():
+    plan = planner().plan((0, 0, ALT), (0, 40, ALT), [vole(0.5, 20)])
+    assert clearance(plan, 0.5, 20) >= 5.0
+    assert plan.length_m < 45.0                      # a detour, not a tour
+    assert not (plan.start_escaped or plan.goal_substituted or plan.goal_clipped)
+
+
+def test_random_herds_never_see_a_path_inside_their_keep_out():
+    rng = np.random.default_rng(7)
+    p = planner(replace(EXACT, window_margin_m=25.0))
+    checked = 0
+    for _ in range(40):
+        animals = [vole(float(n), float(e), key=k)
+                   for k, (n, e) in enumerate(rng.uniform([-20, 5], [20, 55], size=(6, 2)))]
+        start, goal = (0.0, 0.0, ALT), (0.0, 60.0, ALT)
+        if any(math.hypot(a.north_m - s[0], a.east_m - s[1]) < 8 for a in animals for s in (start, goal)):
+            continue
+        try:
+            plan = p.plan(start, goal, animals)
+        except NoPath:
+            continue
+        checked += 1
+        for a in animals:
+            assert clearance(plan, a.north_m, a.east_m) >= 5.0, (a, plan.waypoints_ned)
+    assert checked >= 20
+
+
+def test_plan_starts_at_the_vehicle_and_ends_exactly_at_the_goal_at_the_goal_altitude():
+    plan = planner().plan((0.3, 0.7, -5.0), (10.2, 30.9, ALT), [])
+    assert plan.waypoints_ned[0].tolist() == [0.3, 0.7, -5.0]
+    assert plan.waypoints_ned[-1].tolist() == [10.2, 30.9, ALT]
+    assert plan.goal_ned == (10.2, 30.9, ALT) and plan.reaches_goal
+    assert len(plan.waypoints_ned) == 2                    # open field: one straight leg
+    assert plan.length_m == pytest.approx(math.hypot(9.9, 30.2))
+
+
+def test_moving_animal_sweep_blocks_its_future_path():
+    # A vole 25 m south of the line walks north at 2 m/s: within the horizon it crosses the line.
+    #
+    #      S . . . . . . . . . ^ . . . . . . . . . G      north 0
+    #                          |
+    #                          V   (north -25, walking north)
+    # The drone is fast (10 m/s): it could meet the vole anywhere along its track.
+    walker = vole(-25.0, 20.0, vn=2.0)
+    wide = replace(EXACT, window_margin_m=40.0)
+    plan = planner(wide, speed_m_s=10.0).plan((0, 0, ALT), (0, 40, ALT), [walker], now=0.0)
+    # Every point the vole will occupy over the horizon keeps its keep-out.
+    for t in np.linspace(0.0, 20.0, 41):
+        assert clearance(plan, -25.0 + 2.0 * t, 20.0) >= 5.0
+    # Standing still at the same spot it would not be in the way at all.
+    still = planner(wide, speed_m_s=10.0).plan((0, 0, ALT), (0, 40, ALT), [vole(-25.0, 20.0)], now=0.0)
+    assert len(still.waypoints_ned) == 2 and plan.length_m > still.length_m
+
+
+def test_animal_walking_at_the_drone_makes_the_plan_escape_the_shortest_way_out():
+    # The vole is 2 m north of the drone, inside its 5 m keep-out.
+    plan = planner().plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), [vole(2.5, 0.5)])
+    assert plan.start_escaped
+    first_free = next(c for c in plan.cells if not plan.blocked[tuple(c)])
+    n, e = plan.grid.cell_to_world(*first_free)
+    # The escape heads away from the vole (south) and is about as short as possible.
+    assert n < 0.5
+    assert math.hypot(n - 0.5, e - 0.5) <= 5.0 - 2.0 + 2 * 2.2 + 1.0
+    assert clearance_after_escape(plan, 2.5, 0.5) >= 5.0
+
+
+def clearance_after_escape(plan, north, east) -> float:
+    """Clearance of the plan's legs after it has left the blocked cells."""
+    k = next(i for i, c in enumerate(plan.cells) if not plan.blocked[tuple(c)])
+    cell = plan.cells[k]
+    first = np.array(plan.grid.cell_to_world(*cell))
+    pts = plan.waypoints_ned[:, :2]
+    # Drop the waypoints that lie in the escape leg (inside blocked cells).
+    rest = [p for p in pts if not plan.blocked[plan.grid.world_to_cell(*p)]]
+    pts = np.vstack([first, *rest])
+    return float(polyline_clearance(pts, np.array([[north, east]]))[0])
+
+
+def test_goal_inside_a_zone_is_replaced_by_the_nearest_safe_point():
+    plan = planner().plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), [vole(0.5, 42.5)])
+    assert plan.goal_substituted and not plan.reaches_goal
+    end_n, end_e, end_d = plan.goal_ned
+    assert end_d == ALT
+    assert math.hypot(end_n - 0.5, end_e - 42.5) >= 5.0                   # safe
+    assert math.hypot(end_n - 0.5, end_e - 40.5) <= 5.0 - 2.0 + 2 * 2.2 + 1.0  # and nearest
+    assert clearance(plan, 0.5, 42.5) >= 5.0
+
+
+def test_classic_mode_blocks_only_each_animals_own_cell():
+    classic = planner(replace(EXACT, classic=True))
+    plan = classic.plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), [vole(0.5, 20.5)])
+    assert clearance(plan, 0.5, 20.5) < 2.0                   # brushes past the animal
+    assert plan.blocked[plan.grid.world_to_cell(0.5, 20.5)]
+    animal_cells = plan.blocked.copy()
+    animal_cells[plan.grid.world_to_cell(0.5, 20.5)] = False
+    fence_only = planner(replace(EXACT, classic=True)).plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), []).blocked
+    assert np.array_equal(animal_cells, fence_only)
+
+
+def test_overflight_above_min_altitude_is_not_blocked_where_the_species_allows_it():
+    high = planner().plan((0, 0, -20.0), (0, 40, -20.0), [vole(0.5, 20, species="tern")])
+    assert len(high.waypoints_ned) == 2                       # straight over the tern
+    low = planner().plan((0, 0, -5.0), (0, 40, -5.0), [vole(0.5, 20, species="tern")])
+    assert clearance(low, 0.5, 20) >= 5.0
+
+
+def test_the_lower_of_vehicle_and_goal_altitude_decides_overflight():
+    plan = planner().plan((0, 0, -20.0), (0, 40, -5.0), [vole(0.5, 20, species="tern")])
+    assert clearance(plan, 0.5, 20) >= 5.0
+
+
+def test_position_uncertainty_grows_the_zone():
+    wide = planner(replace(EXACT, sigma_scale=2.0)).plan((0, 0, ALT), (0, 40, ALT), [vole(0.5, 20, sigma=3.0)])
+    assert clearance(wide, 0.5, 20) >= 5.0 + 2.0 * 3.0
+
+
+def test_static_zones_drawn_as_ascii_are_avoided_and_a_closed_wall_means_no_path():
+    zones, marks = ascii_zones("""
+        ..........
+        ....#.....
+        .S..#...G.
+        ....#.....
+        ..........
+    """)
+    p = planner(replace(EXACT, window_margin_m=2.0), fence=GeofenceConfig(
+        north_min_m=0, north_max_m=5, east_min_m=0, east_max_m=10))
+    s, g = marks["S"], marks["G"]
+    plan = p.plan((*s, ALT), (*g, ALT), [], static_zones=zones)
+    for c in plan.cells:
+        assert not plan.blocked[tuple(c)]
+    assert plan.length_m > 7.0                               # goes round the wall
+    wall, _ = ascii_zones("""
+        ....#.....
+        ....#.....
+        .S..#...G.
+        ....#.....
+        ....#.....
+    """)
+    with pytest.raises(NoPath):
+        p.plan((*s, ALT), (*g, ALT), [], static_zones=wall)
+
+
+def test_an_animal_at_the_drone_is_escaped_even_when_the_goal_is_cut_off():
+    zones, marks = ascii_zones("""
+        ..............#.......
+        ..............#.......
+        ..............#.......
+        ..S...........#....G..
+        ..............#.......
+        ..............#.......
+        ..............#.......
+    """)
+    p = planner(replace(EXACT, window_margin_m=2.0), fence=GeofenceConfig(
+        north_min_m=0, north_max_m=7, east_min_m=0, east_max_m=22))
+    s, g = marks["S"], marks["G"]
+    with pytest.raises(NoPath):                                  # free drone, no route: hold
+        p.plan((*s, ALT), (*g, ALT), [], static_zones=zones)
+    plan = p.plan((*s, ALT), (*g, ALT), [vole(s[0], s[1] - 2.0)], static_zones=zones)
+    assert plan.start_escaped and plan.goal_substituted and plan.goal_unreachable
+    end_n, end_e, _ = plan.goal_ned
+    assert not plan.blocked[plan.grid.world_to_cell(end_n, end_e)]
+    assert math.hypot(end_n - s[0], end_e - (s[1] - 2.0)) >= 5.0   # out of the vole's keep-out
+    assert end_e < 14.0                                            # on the drone's side of the wall
+
+
+def test_circle_static_zone_from_config_is_avoided():
+    cfg = replace(EXACT, static_zones=(StaticZone(name="camp", north_m=0.0, east_m=20.0, radius_m=6.0),))
+    plan = planner(cfg).plan((0, 0, ALT), (0, 40, ALT), [])
+    assert clearance(plan, 0.0, 20.0) >= 6.0
+
+
+def test_the_path_never_leaves_the_geofence():
+    fence = GeofenceConfig(north_min_m=-3, north_max_m=30, east_min_m=-3, east_max_m=60)
+    # A vole straddling the line: going round the north side is the only way inside the fence.
+    plan = planner(fence=fence).plan((0, 0, ALT), (0, 40, ALT), [vole(-2.0, 20)])
+    pts = plan.waypoints_ned
+    assert (pts[:, 0] >= -3).all() and (pts[:, 0] <= 30).all()
+    assert (pts[:, 1] >= -3).all() and (pts[:, 1] <= 60).all()
+    assert clearance(plan, -2.0, 20) >= 5.0
+
+
+def test_a_goal_beyond_the_window_is_approached_through_its_edge():
+    p = planner(replace(EXACT, max_window_cells=50), fence=None)
+    plan = p.plan((0, 0, ALT), (0, 500, ALT), [])
+    assert plan.goal_clipped and not plan.reaches_goal
+    assert plan.grid.cols <= 50
+    east_edge = plan.grid.origin_east_m + plan.grid.cols * plan.grid.cell_m
+    assert plan.goal_ned[1] == pytest.approx(east_edge - 0.5) and abs(plan.goal_ned[0]) < 1.0
+    assert plan.goal_ned[1] > 30.0          # the window reaches ahead, towards the goal
+
+
+def test_cost_band_buys_extra_clearance_when_it_is_cheap():
+    cfg = replace(EXACT, window_margin_m=30.0)
+    animals = [vole(3.0, 20)]
+    plain = planner(cfg).plan((0, 0, ALT), (0, 40, ALT), animals)
+    banded = planner(replace(cfg, cost_band=True, cost_band_m=8.0, cost_band_weight=5.0)).plan(
+        (0, 0, ALT), (0, 40, ALT), animals)
+    assert clearance(banded, 3.0, 20) > clearance(plain, 3.0, 20) + 1.0
+
+
+def test_plan_records_zones_discs_grid_and_timings_from_an_injected_clock():
+    ticks = iter(range(100))
+    plan = planner(clock=lambda: next(ticks) / 1000.0).plan((0, 0, ALT), (0, 40, ALT), [vole(0.5, 20)], now=3.0)
+    assert plan.time_s == 3.0 and [z.track_id for z in plan.zones] == [1]
+    assert plan.discs and plan.blocked.shape == plan.grid.shape
+    assert not plan.blocked.flags.writeable
+    assert set(plan.timings_ms) == {"predict", "inflate", "search", "smooth", "total"}
+    assert plan.timings_ms["total"] == pytest.approx(4.0)
+    assert planner().plan((0, 0, ALT), (0, 40, ALT), []).timings_ms == {}
+
+
+def test_from_config_uses_the_mission_cruise_speed_for_the_stopping_distance():
+    cfg = CompanionConfig()
+    p = Planner.from_config(replace(cfg, mission=replace(cfg.mission, cruise_speed_m_s=6.0)), SPECIES)
+    decel = min(cfg.planner.max_decel_m_s2, cfg.guidance.max_accel_m_s2)   # guidance brakes gentler
+    assert p.sweep_params.stopping_m == pytest.approx(36.0 / (2 * decel))
+
+
+@pytest.mark.parametrize("vehicle,goal,name", [
+    ((math.nan, 0, 0), (0, 40, 0), "vehicle_ned"),
+    ((0, 0, 0), (0, math.inf, 0), "goal_ned"),
+    ((0, 0), (0, 40, 0), "vehicle_ned"),
+])
+def test_bad_points_are_a_typed_error_naming_the_argument(vehicle, goal, name):
+    with pytest.raises(InvalidInput) as err:
+        planner().plan(vehicle, goal, [])
+    assert err.value.name == name

@@ -1,0 +1,461 @@
+"""companion.core.search.astar: optimal, legal, deterministic paths and typed failures."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path as FsPath
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from companion.core.errors import GoalBlocked, InvalidInput, NoPath, StartBlocked
+from companion.core.search import astar
+from tests.core import reference_search as ref
+from tests.shared_data import MOVINGAI
+
+ARENA = MOVINGAI
+
+FAST = settings(max_examples=120, deadline=None)
+
+
+def grid(picture: str) -> np.ndarray:
+    """ASCII art to a blocked array: '#' blocked, anything else free; the
+    first line is row 0."""
+    lines = [line.strip() for line in picture.strip().splitlines()]
+    return np.array([[ch == "#" for ch in line] for line in lines], dtype=bool)
+
+
+@st.composite
+def maps(draw, max_side=12, with_cost=False):
+    rows = draw(st.integers(1, max_side))
+    cols = draw(st.integers(1, max_side))
+    density = draw(st.sampled_from([0.0, 0.1, 0.25, 0.4]))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    blocked = rng.random((rows, cols)) < density
+    start = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
+    goal = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
+    blocked[start] = blocked[goal] = False
+    cost = None
+    if with_cost:
+        cost = np.where(rng.random((rows, cols)) < 0.3, rng.random((rows, cols)) * 3.0, 0.0)
+    return blocked, start, goal, cost
+
+
+def assert_legal(blocked: np.ndarray, cells: np.ndarray) -> None:
+    """Every step is one 8-neighbour move into a free cell and cuts no corner."""
+    for (r0, c0), (r1, c1) in zip(cells[:-1], cells[1:]):
+        dr, dc = r1 - r0, c1 - c0
+        assert max(abs(dr), abs(dc)) == 1, f"not a neighbour move: {(r0, c0)} -> {(r1, c1)}"
+        assert not blocked[r1, c1], f"steps into blocked cell {(r1, c1)}"
+        if dr and dc:
+            assert not blocked[r0 + dr, c0] and not blocked[r0, c0 + dc], \
+                f"cuts a corner: {(r0, c0)} -> {(r1, c1)}"
+
+
+def path_length(cells: np.ndarray, diag: float, cost=None) -> float:
+    total = 0.0
+    for (r0, c0), (r1, c1) in zip(cells[:-1], cells[1:]):
+        step = diag if (r1 != r0 and c1 != c0) else 1.0
+        total += ref.step_cost(step, cost, r1, c1)
+    return total
+
+
+# --- optimality and legality -------------------------------------------------
+
+@FAST
+@given(maps())
+def test_octile_cost_is_the_optimal_cost_on_random_maps(case):
+    blocked, start, goal, _ = case
+    best = ref.dijkstra(blocked.tolist(), start).get(goal)
+    if best is None:
+        with pytest.raises(NoPath):
+            astar(blocked, start, goal)
+        return
+    path = astar(blocked, start, goal)
+    assert path.cost == pytest.approx(best, rel=1e-12)
+    assert_legal(blocked, path.cells)
+    assert path_length(path.cells, math.sqrt(2)) == pytest.approx(path.cost, rel=1e-12)
+    assert tuple(path.cells[0]) == start and tuple(path.cells[-1]) == goal == path.goal
+    assert not path.start_escaped and not path.goal_substituted
+
+
+@FAST
+@given(maps(), st.sampled_from(["octile", "paper"]))
+def test_path_is_exactly_the_reference_astar_including_tie_breaks(case, mode):
+    blocked, start, goal, _ = case
+    diag, kind = ref.MODES[mode]
+    want = ref.astar(blocked.tolist(), start, goal, diag, kind)
+    if want is None:
+        with pytest.raises(NoPath):
+            astar(blocked, start, goal, mode=mode)
+        return
+    got = astar(blocked, start, goal, mode=mode)
+    assert [tuple(c) for c in got.cells.tolist()] == want.cells
+    assert got.cost == want.cost
+    assert got.expanded == want.expanded
+
+
+@FAST
+@given(maps(with_cost=True))
+def test_cost_layer_paths_are_optimal_under_the_layer_and_match_the_reference(case):
+    blocked, start, goal, cost = case
+    want = ref.astar(blocked.tolist(), start, goal, cost=cost)
+    best = ref.dijkstra(blocked.tolist(), start, cost=cost).get(goal)
+    if want is None:
+        assert best is None
+        with pytest.raises(NoPath):
+            astar(blocked, start, goal, cost=cost)
+        return
+    got = astar(blocked, start, goal, cost=cost)
+    assert got.cost == pytest.approx(best, rel=1e-12)
+    assert got.cost == want.cost
+    assert [tuple(c) for c in got.cells.tolist()] == want.cells
+    assert path_length(got.cells, math.sqrt(2), cost) == pytest.approx(got.cost, rel=1e-12)
+
+
+def test_cost_layer_keeps_extra_distance_when_the_detour_is_cheap():
+    blocked = np.zeros((9, 15), dtype=bool)
+    blocked[4, 7] = True  # an animal's hard keep-out
+    band = np.zeros(blocked.shape)
+    band[2:7, 5:10] = 5.0  # expensive decay band around it
+    plain = astar(blocked, (4, 0), (4, 14))
+    banded = astar(blocked, (4, 0), (4, 14), cost=band)
+    assert any(band[r, c] > 0 for r, c in plain.cells)
+    assert not any(band[r, c] > 0 for r, c in banded.cells)
+    assert banded.cost == pytest.approx(path_length(banded.cells, math.sqrt(2), band))
+
+
+def test_no_inflation_is_classic_astar_on_the_papers_grid():
+    # n = 0: the animals are single blocked cells, nothing else changes.
+    blocked = grid("""
+        ..............
+        ..............
+        ......#.......
+        ......#...#...
+        ......#..#....
+        ......#.......
+        ..............
+        .........#....
+        ..............
+        ..............
+    """)
+    for mode in ("octile", "paper"):
+        diag, kind = ref.MODES[mode]
+        want = ref.astar(blocked.tolist(), (4, 3), (5, 10), diag, kind)
+        got = astar(blocked, (4, 3), (5, 10), mode=mode)
+        assert [tuple(c) for c in got.cells.tolist()] == want.cells
+        assert got.cost == want.cost
+
+
+def test_paper_mode_uses_diagonal_cost_1_4():
+    blocked = np.zeros((5, 5), dtype=bool)
+    assert astar(blocked, (0, 0), (4, 4), mode="paper").cost == pytest.approx(4 * 1.4)
+    assert astar(blocked, (0, 0), (4, 4)).cost == pytest.approx(4 * math.sqrt(2))
+
+
+def test_paper_mode_manhattan_heuristic_can_miss_the_optimum():
+    # The Manhattan heuristic overestimates diagonal distances, so paper mode
+    # may return a longer path than the optimum; octile never does.
+    rng = np.random.default_rng(7)
+    worse = 0
+    for _ in range(200):
+        blocked = rng.random((12, 12)) < 0.3
+        blocked[0, 0] = blocked[11, 11] = False
+        best = ref.dijkstra(blocked.tolist(), (0, 0), diag=1.4).get((11, 11))
+        if best is None:
+            continue
+        paper = astar(blocked, (0, 0), (11, 11), mode="paper")
+        assert paper.cost >= best - 1e-9
+        worse += paper.cost > best + 1e-9
+    assert worse > 0
+
+
+def test_a_diagonal_gap_between_two_corner_touching_cells_is_not_taken():
+    blocked = grid("""
+        ....
+        .#..
+        ..#.
+        ....
+    """)
+    path = astar(blocked, (2, 1), (1, 2))
+    assert_legal(blocked, path.cells)
+    assert path.cost == pytest.approx(6.0)  # around, not sqrt(2) through the gap
+
+
+def test_start_equal_to_goal_is_a_one_cell_path():
+    path = astar(np.zeros((3, 3), dtype=bool), (1, 1), (1, 1))
+    assert path.cells.tolist() == [[1, 1]]
+    assert path.cost == 0.0 and path.goal == (1, 1)
+
+
+def test_same_input_gives_the_same_path_and_the_cells_are_read_only():
+    rng = np.random.default_rng(3)
+    blocked = rng.random((40, 40)) < 0.15
+    blocked[0, 0] = blocked[39, 39] = False
+    a = astar(blocked, (0, 0), (39, 39))
+    b = astar(blocked, (0, 0), (39, 39))
+    assert np.array_equal(a.cells, b.cells) and a.cost == b.cost and a.expanded == b.expanded
+    with pytest.raises(ValueError):
+        a.cells[0, 0] = 5
+
+
+def test_non_contiguous_grid_views_are_accepted():
+    rng = np.random.default_rng(4)
+    big = rng.random((30, 30)) < 0.2
+    view = big[::2, ::2]
+    view[0, 0] = view[-1, -1] = False
+    want = astar(np.ascontiguousarray(view), (0, 0), (14, 14))
+    assert astar(view, (0, 0), (14, 14)).cost == want.cost
+    assert astar(view.T, (0, 0), (14, 14)).cost == pytest.approx(want.cost)
+
+
+def test_numpy_integers_are_accepted_as_cells():
+    blocked = np.zeros((4, 4), dtype=bool)
+    path = astar(blocked, np.array([0, 0]), (np.int64(3), np.int32(3)))
+    assert path.goal == (3, 3)
+
+
+# --- awkward cases -------------------------------------------------------------
+
+def test_start_inside_a_zone_leads_out_along_the_shortest_way_then_to_the_goal():
+    blocked = grid("""
+        ..........
+        .#####....
+        .#####....
+        .#####....
+        ..........
+    """)
+    path = astar(blocked, (2, 2), (2, 9))
+    assert path.start_escaped and not path.goal_substituted
+    assert tuple(path.cells[0]) == (2, 2) and tuple(path.cells[-1]) == (2, 9)
+    # leads out through blocked cells to the nearest free cell ...
+    first_free = next(i for i, (r, c) in enumerate(path.cells) if not blocked[r, c])
+    exit_cell, exit_cost = ref.escape_cell(blocked.tolist(), (2, 2))
+    assert tuple(path.cells[first_free]) == exit_cell
+    assert path_length(path.cells[: first_free + 1], math.sqrt(2)) == pytest.approx(exit_cost)
+    # ... and from there takes the optimal legal path
+    assert_legal(blocked, path.cells[first_free:])
+    rest = ref.dijkstra(blocked.tolist(), exit_cell)[(2, 9)]
+    assert path.cost == pytest.approx(exit_cost + rest)
+    assert all(blocked[r, c] for r, c in path.cells[:first_free])
+
+
+@FAST
+@given(maps(max_side=10))
+def test_escape_reaches_the_reference_exit_cell_on_random_maps(case):
+    blocked, start, goal, _ = case
+    blocked = blocked.copy()
+    blocked[start] = True
+    exit_ = ref.escape_cell(blocked.tolist(), start)
+    if exit_ is None:
+        with pytest.raises(StartBlocked):
+            astar(blocked, start, goal)
+        return
+    try:
+        path = astar(blocked, start, goal)
+    except NoPath:
+        assert goal not in ref.dijkstra(blocked.tolist(), exit_[0])
+        return
+    first_free = next(i for i, (r, c) in enumerate(path.cells) if not blocked[r, c])
+    assert tuple(path.cells[first_free]) == exit_[0]
+    assert path.start_escaped
+
+
+def test_goal_inside_alert_zone_stops_at_nearest_safe_cell():
+    blocked = grid("""
+        ..........
+        ......###.
+        ......###.
+        ......###.
+        ..........
+    """)
+    path = astar(blocked, (2, 0), (2, 7))
+    assert path.goal_substituted and not path.start_escaped
+    assert path.goal == (2, 5)  # distance 2, the only free cell that close
+    assert tuple(path.cells[-1]) == path.goal
+    assert_legal(blocked, path.cells)
+    assert path.cost == pytest.approx(5.0)
+
+
+def test_goal_substitute_ties_break_on_path_cost_then_row_major():
+    blocked = grid("""
+        .....
+        ..#..
+        .###.
+        ..#..
+        .....
+    """)
+    # (2, 2) is blocked; its four free cells at distance sqrt(2) tie; from (0, 0)
+    # the nearest by path cost is (1, 1).
+    assert astar(blocked, (0, 0), (2, 2)).goal == (1, 1)
+    # from the middle of the bottom edge (3, 1) and (3, 3) tie on cost: row-major wins
+    assert astar(blocked, (4, 2), (2, 2)).goal == (3, 1)
+
+
+@FAST
+@given(maps(max_side=10))
+def test_goal_substitute_is_the_reference_nearest_reachable_cell(case):
+    blocked, start, goal, _ = case
+    blocked = blocked.copy()
+    blocked[goal] = True
+    if start == goal:
+        return
+    path = astar(blocked, start, goal)
+    assert path.goal == ref.nearest_reachable(blocked.tolist(), start, goal)
+    assert path.goal_substituted
+    assert_legal(blocked, path.cells)
+
+
+def test_goal_free_but_walled_off_raises_no_path():
+    blocked = grid("""
+        ..#...
+        ..#...
+        ..#...
+    """)
+    with pytest.raises(NoPath) as err:
+        astar(blocked, (0, 0), (1, 5))
+    assert err.value.start == (0, 0) and err.value.goal == (1, 5)
+
+
+def test_blocked_start_or_goal_raise_typed_errors_when_escape_is_off():
+    blocked = grid("""
+        #...
+        ...#
+    """)
+    with pytest.raises(StartBlocked):
+        astar(blocked, (0, 0), (1, 0), escape=False)
+    with pytest.raises(GoalBlocked):
+        astar(blocked, (1, 0), (1, 3), escape=False)
+
+
+def test_a_grid_without_free_cells_raises_start_blocked():
+    with pytest.raises(StartBlocked):
+        astar(np.ones((3, 3), dtype=bool), (1, 1), (0, 0))
+
+
+def test_start_and_goal_both_blocked_escape_then_substitute():
+    blocked = grid("""
+        ##.....##
+        ##.....##
+    """)
+    path = astar(blocked, (0, 0), (1, 8))
+    assert path.start_escaped and path.goal_substituted
+    assert tuple(path.cells[0]) == (0, 0) and path.goal == (1, 6)
+
+
+# --- bad input -----------------------------------------------------------------
+
+@pytest.mark.parametrize("start, goal, name", [
+    ((5, 0), (0, 0), "start"),
+    ((0, -1), (0, 0), "start"),
+    ((0, 0), (0, 4), "goal"),
+    ((float("nan"), 0), (0, 0), "start"),
+    ((0.5, 0), (0, 0), "start"),
+    ((0, 0), (1.0, 1), "goal"),
+    ((True, 0), (0, 0), "start"),
+    ((0, 0, 0), (0, 0), "start"),
+    (None, (0, 0), "start"),
+    ((0, 0), "ab", "goal"),
+])
+def test_bad_cells_raise_invalid_input_naming_the_argument(start, goal, name):
+    with pytest.raises(InvalidInput) as err:
+        astar(np.zeros((3, 4), dtype=bool), start, goal)
+    assert err.value.name == name
+    assert repr(err.value.value) in str(err.value) or err.value.value is None
+
+
+@pytest.mark.parametrize("blocked", [
+    np.zeros((3, 3), dtype=np.int64),
+    np.zeros((3, 3), dtype=float),
+    np.zeros((3, 3, 1), dtype=bool),
+    np.zeros(9, dtype=bool),
+    np.zeros((0, 3), dtype=bool),
+    [[False, False], [False, False]],
+])
+def test_bad_grids_raise_invalid_input_naming_blocked(blocked):
+    with pytest.raises(InvalidInput) as err:
+        astar(blocked, (0, 0), (0, 1))
+    assert err.value.name == "blocked"
+
+
+def test_a_grid_beyond_the_kernels_cell_index_raises_invalid_input():
+    # a zero-stride view: 2.5e9 cells without the memory
+    huge = np.lib.stride_tricks.as_strided(np.zeros(1, dtype=bool), shape=(50_000, 50_000),
+                                           strides=(0, 0))
+    with pytest.raises(InvalidInput) as err:
+        astar(huge, (0, 0), (1, 1))
+    assert err.value.name == "blocked"
+
+
+@pytest.mark.parametrize("cost, fragment", [
+    (np.zeros((3, 4)), "shape"),
+    (np.full((3, 3), -0.5), "-0.5"),
+    (np.array([[0.0, np.nan, 0.0]] * 3), "nan"),
+    (np.array([[0.0, 0.0, np.inf]] * 3), "inf"),
+    (np.zeros((3, 3), dtype=complex), "dtype"),
+    ([[0.0] * 3] * 3, "list"),
+])
+def test_bad_cost_layers_raise_invalid_input_naming_the_value(cost, fragment):
+    with pytest.raises(InvalidInput) as err:
+        astar(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), cost=cost)
+    assert err.value.name == "cost"
+    assert fragment in str(err.value)
+
+
+def test_unknown_mode_raises_invalid_input():
+    with pytest.raises(InvalidInput) as err:
+        astar(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), mode="manhattan")
+    assert err.value.name == "mode"
+
+
+def test_integer_cost_layers_are_accepted():
+    cost = np.zeros((3, 3), dtype=np.int32)
+    assert astar(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), cost=cost).cost == pytest.approx(2 * math.sqrt(2))
+
+
+# --- the MovingAI arena benchmark -----------------------------------------------
+
+def read_map(path: FsPath) -> np.ndarray:
+    lines = path.read_text().splitlines()
+    height = int(lines[1].split()[1])
+    rows = lines[4:4 + height]
+    return np.array([[ch not in ".GS" for ch in row] for row in rows], dtype=bool)
+
+
+def test_all_movingai_arena_problems_solve_at_the_optimal_length():
+    blocked = read_map(ARENA / "arena.map")
+    problems = [line.split("\t") for line in (ARENA / "arena.map.scen").read_text().splitlines()[1:]]
+    assert len(problems) == 130
+    for p in problems:
+        sx, sy, gx, gy = map(int, p[4:8])
+        path = astar(blocked, (sy, sx), (gy, gx))  # MovingAI x = column, y = row
+        assert path.cost == pytest.approx(float(p[8]), rel=1e-6), p
+        assert_legal(blocked, path.cells)
+
+
+
+def test_movingai_arena_paths_are_exactly_the_reference_astar():
+    # Longer searches than the random maps: the open list grows past the
+    # kernel's short front and overflows into its heap.
+    blocked = read_map(ARENA / "arena.map")
+    grid_list = blocked.tolist()
+    for line in (ARENA / "arena.map.scen").read_text().splitlines()[1:]:
+        sx, sy, gx, gy = map(int, line.split("\t")[4:8])
+        want = ref.astar(grid_list, (sy, sx), (gy, gx))
+        got = astar(blocked, (sy, sx), (gy, gx))
+        assert (got.cost, got.expanded) == (want.cost, want.expanded), line
+        assert [tuple(c) for c in got.cells.tolist()] == want.cells, line
+
+
+@settings(max_examples=25, deadline=None)
+@given(maps(max_side=48))
+def test_larger_random_maps_match_the_reference_astar(case):
+    blocked, start, goal, _ = case
+    want = ref.astar(blocked.tolist(), start, goal)
+    if want is None:
+        return
+    got = astar(blocked, start, goal)
+    assert (got.cost, got.expanded) == (want.cost, want.expanded)
+    assert [tuple(c) for c in got.cells.tolist()] == want.cells

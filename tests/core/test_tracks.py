@@ -1,0 +1,198 @@
+"""The track table: every observation validated, counted when rejected,
+expired on time, predicted at constant velocity with growing uncertainty."""
+
+import math
+from dataclasses import replace
+
+import pytest
+
+from companion.core.config import TracksConfig
+from companion.core.messages import AnimalObservation, PositionFrame
+from companion.core.tracks import REJECT_REASONS, Accepted, Rejected, TrackTable
+
+
+def obs(t=0.0, track_id=1, north=100.0, east=50.0, **kw) -> AnimalObservation:
+    kw.setdefault("species", "african_elephant")
+    return AnimalObservation(time_s=t, track_id=track_id, north_m=north, east_m=east, down_m=0.0, **kw)
+
+
+@pytest.fixture
+def table() -> TrackTable:
+    return TrackTable(TracksConfig(track_timeout_s=5.0, max_speed_m_s=20.0,
+                                   species_max_speed_m_s={"african_elephant": 11.0},
+                                   sigma_growth_m_s=0.5))
+
+
+def test_first_report_is_accepted_as_new_and_then_as_an_update(table):
+    assert table.update(obs(0.0), 0.0) == Accepted((0, 1), new=True)
+    assert table.update(obs(1.0, north=101.0), 1.0) == Accepted((0, 1), new=False)
+    assert len(table) == 1
+    (a,) = table.predict(1.0)
+    assert (a.north_m, a.east_m) == (101.0, 50.0)
+
+
+def test_tracks_with_the_same_id_from_two_detectors_are_two_animals(table):
+    table.update(obs(source_component=100), 0.0)
+    table.update(obs(source_component=192, north=300.0), 0.0)
+    assert table.keys() == [(100, 1), (192, 1)]
+
+
+BAD = [
+    ("non_finite", dict(north=math.nan)),
+    ("non_finite", dict(v_east_m_s=math.inf)),
+    ("non_finite", dict(position_sigma_m=math.nan)),
+    ("non_finite", dict(alert_radius_override_m=math.nan)),
+    ("unknown_frame", dict(frame=PositionFrame.GLOBAL_INT)),
+    ("bad_confidence", dict(confidence=1.5)),
+    ("bad_confidence", dict(confidence=-0.1)),
+    ("bad_uncertainty", dict(position_sigma_m=-1.0)),
+    ("bad_uncertainty", dict(velocity_sigma_m_s=-0.1)),
+    ("bad_uncertainty", dict(position_sigma_m=1000.0)),
+    ("bad_override", dict(alert_radius_override_m=-5.0)),
+    ("bad_track_id", dict(track_id=-1)),
+    ("out_of_range", dict(north=1e7)),
+    ("implausible_speed", dict(v_north_m_s=12.0)),               # elephants: 11 m/s cap
+    ("future", dict(t=10.0)),
+    ("stale", dict(t=-6.0)),
+]
+
+
+@pytest.mark.parametrize("reason,fields", BAD, ids=[f"{r}-{sorted(f)[0]}" for r, f in BAD])
+def test_bad_observation_is_rejected_counted_and_never_used(table, reason, fields):
+    result = table.update(obs(**fields), 0.0)
+    assert isinstance(result, Rejected) and result.reason == reason
+    assert result.reason in REJECT_REASONS
+    assert table.rejections == {reason: 1}
+    assert len(table) == 0 and table.predict(0.0) == ()
+
+
+def test_rejected_update_leaves_the_existing_track_untouched(table):
+    table.update(obs(0.0, north=100.0), 0.0)
+    assert table.update(obs(1.0, north=math.nan), 1.0).reason == "non_finite"
+    (a,) = table.predict(1.0)
+    assert a.north_m == 100.0
+
+
+def test_global_speed_cap_applies_to_species_without_their_own():
+    table = TrackTable(TracksConfig(max_speed_m_s=20.0))
+    assert isinstance(table.update(obs(species="giraffe", v_north_m_s=15.0), 0.0), Accepted)
+    assert table.update(obs(track_id=2, species="giraffe", v_north_m_s=25.0), 0.0).reason == "implausible_speed"
+
+
+def test_a_jump_faster_than_the_species_can_run_is_rejected(table):
+    table.update(obs(0.0, north=100.0, position_sigma_m=1.0), 0.0)
+    # 11 m/s * 1 s + 3 * (1 + 1) m + 2 m slack = 19 m allowed in one second.
+    assert isinstance(table.update(obs(1.0, north=118.0, position_sigma_m=1.0), 1.0), Accepted)
+    assert table.update(obs(2.0, north=140.0, position_sigma_m=1.0), 2.0).reason == "implausible_jump"
+    assert table.rejections == {"implausible_jump": 1}
+
+
+def test_an_older_report_than_the_one_held_is_out_of_order(table):
+    table.update(obs(2.0), 2.0)
+    assert table.update(obs(1.5), 2.1).reason == "out_of_order"
+
+
+def test_rejections_are_counted_per_reason(table):
+    for _ in range(3):
+        table.update(obs(north=math.nan), 0.0)
+    table.update(obs(confidence=2.0), 0.0)
+    assert table.rejections == {"non_finite": 3, "bad_confidence": 1}
+
+
+def test_lost_flag_drops_the_track_at_once(table):
+    table.update(obs(0.0), 0.0)
+    assert table.update(obs(0.5, lost=True), 0.5) == Accepted((0, 1), dropped=True)
+    assert len(table) == 0
+
+
+def test_track_expires_after_track_timeout(table):
+    table.update(obs(0.0), 0.0)
+    assert table.expire(5.0) == [] and len(table.predict(5.0)) == 1
+    assert table.predict(5.1) == ()              # prediction never uses a timed-out track
+    assert table.expire(5.1) == [(0, 1)]
+    assert len(table) == 0
+
+
+def test_a_report_after_the_timeout_starts_a_new_track_whether_or_not_expire_ran(table):
+    table.update(obs(0.0, north=100.0), 0.0)
+    # 6 s later (timeout 5 s), 200 m away: no jump test against the dead track.
+    assert table.update(obs(6.0, north=300.0), 6.0) == Accepted((0, 1), new=True)
+    assert table.rejections == {}
+
+
+def test_prediction_is_constant_velocity_with_uncertainty_growing_with_age(table):
+    table.update(obs(0.0, north=100.0, east=0.0, v_north_m_s=-1.0, v_east_m_s=2.0,
+                     position_sigma_m=3.0, velocity_sigma_m_s=0.2), 0.0)
+    (a,) = table.predict(4.0)
+    assert (a.north_m, a.east_m) == pytest.approx((96.0, 8.0))
+    # growth = max(velocity sigma 0.2, configured 0.5) m/s
+    assert a.sigma_m == pytest.approx(3.0 + 0.5 * 4.0)
+    assert a.age_s == pytest.approx(4.0)
+    assert a.at(6.0).sigma_m == pytest.approx(3.0 + 0.5 * 6.0)
+
+
+def test_velocity_uncertainty_above_the_floor_sets_the_growth(table):
+    table.update(obs(0.0, position_sigma_m=1.0, velocity_sigma_m_s=2.0), 0.0)
+    (a,) = table.predict(2.0)
+    assert a.sigma_m == pytest.approx(5.0)
+
+
+def test_zero_alert_radius_means_no_override(table):
+    table.update(obs(alert_radius_override_m=0.0), 0.0)
+    table.update(obs(track_id=2, alert_radius_override_m=180.0), 0.0)
+    first, second = table.predict(0.0)
+    assert first.alert_radius_override_m is None and second.alert_radius_override_m == 180.0
+
+
+def test_an_absurd_alert_radius_override_is_rejected_not_planned_around(table):
+    """One broken detector report must not block the whole map (or exhaust memory)."""
+    result = table.update(obs(alert_radius_override_m=1e9), 0.0)
+    assert isinstance(result, Rejected) and result.reason == "bad_override"
+    assert len(table) == 0 and table.rejections == {"bad_override": 1}
+
+
+class TestMaterialChange:
+    def test_any_track_before_the_first_plan_is_material(self, table):
+        assert table.material_change(0.0) is None
+        table.update(obs(0.0), 0.0)
+        assert table.material_change(0.0)
+
+    def test_nothing_changed_is_not_material(self, table):
+        table.update(obs(0.0, v_north_m_s=1.0), 0.0)
+        table.mark_planned(0.0)
+        # The animal walks exactly as predicted.
+        table.update(obs(2.0, north=102.0, v_north_m_s=1.0), 2.0)
+        assert table.material_change(2.0) is None
+
+    def test_new_track_is_material(self, table):
+        table.update(obs(0.0), 0.0)
+        table.mark_planned(0.0)
+        table.update(obs(0.5, track_id=2), 0.5)
+        assert table.material_change(0.5) == "new track 2"
+
+    def test_lost_track_is_material(self, table):
+        table.update(obs(0.0), 0.0)
+        table.mark_planned(0.0)
+        table.update(obs(0.5, lost=True), 0.5)
+        assert table.material_change(0.5) == "track 1 gone"
+
+    def test_moving_more_than_the_threshold_off_the_prediction_is_material(self, table):
+        table.update(obs(0.0, north=100.0), 0.0)
+        table.mark_planned(0.0)
+        table.update(obs(1.0, north=104.0), 1.0)
+        assert table.material_change(1.0) is None            # 4 m <= 5 m
+        table.update(obs(2.0, north=106.0), 2.0)
+        assert table.material_change(2.0) == "track 1 moved 6.0 m"
+
+    def test_velocity_change_beyond_the_threshold_is_material(self, table):
+        table.update(obs(0.0, v_north_m_s=0.0), 0.0)
+        table.mark_planned(0.0)
+        table.update(obs(0.1, v_north_m_s=1.5), 0.1)
+        assert table.material_change(0.1) == "track 1 velocity changed 1.5 m/s"
+
+    def test_thresholds_come_from_config(self):
+        table = TrackTable(replace(TracksConfig(), replan_move_m=1.0))
+        table.update(obs(0.0, north=100.0), 0.0)
+        table.mark_planned(0.0)
+        table.update(obs(1.0, north=101.5), 1.0)
+        assert table.material_change(1.0) == "track 1 moved 1.5 m"
