@@ -277,7 +277,7 @@ class Daemon:
         node = self.node
         if node.phase is Phase.STOPPED:
             return True
-        if node.phase.value == "holding":     # Phase.HOLDING (the `hold` final action)
+        if node.phase is Phase.HOLDING:       # the `hold` final action
             return True
         if node.phase is not Phase.DONE:
             return False
