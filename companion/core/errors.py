@@ -39,6 +39,12 @@ class NoPath(PlanningError):
         self.expanded = expanded
 
 
+class PlannerCrashed(PlanningError):
+    """The planner raised something unexpected (a bug). The navigator records
+    this class in place of the bug's own, so safety maps it like any other
+    planning failure and the vehicle holds."""
+
+
 class InvalidInput(CompanionError, ValueError):
     """An argument has the wrong shape, dtype, range or a non-finite value.
 

@@ -16,13 +16,13 @@ import math
 from dataclasses import dataclass
 
 from companion.core.config import CompanionConfig
-from companion.core.errors import InvalidInput, PlanningError
+from companion.core.errors import InvalidInput, PlannerCrashed, PlanningError
 from companion.core.guidance import Guidance, VehicleState
 from companion.core.telemetry import LocalPosition
 from companion.core.messages import Setpoint
 from companion.core.mission import Goal
 from companion.core.planner import Plan, Planner
-from companion.core.safety import Action, SafetyDecision, SafetyInputs, decide, should_announce
+from companion.core.safety import Action, PlanError, SafetyDecision, SafetyInputs, decide, should_announce
 from companion.core.species import SpeciesTable
 from companion.core.tracks import TrackTable
 
@@ -45,7 +45,7 @@ class Navigator:
         self.planner = Planner.from_config(config, species)
         self.guidance = Guidance.from_config(config)
         self.plan: Plan | None = None
-        self.plan_error: str | None = None
+        self.plan_error: PlanError | None = None     # the last attempt's failure, by class
         self.plans_made = 0
         self._last_attempt_s = -math.inf
         self._last_goal: Goal | None = None
@@ -104,14 +104,14 @@ class Navigator:
                                           (goal.north_m, goal.east_m, goal.down_m),
                                           tracks.predict(now), now=now)
         except (PlanningError, InvalidInput) as exc:
-            if self.plan_error != type(exc).__name__:
+            if self.plan_error is not type(exc):
                 log.warning("planning failed: %s", exc)
-            self.plan_error = type(exc).__name__
+            self.plan_error = type(exc)
             return False
         except Exception:       # a planner bug must make the vehicle hold, not kill the daemon
-            if self.plan_error != "PlannerCrashed":
+            if self.plan_error is not PlannerCrashed:
                 log.exception("planner crashed; holding")
-            self.plan_error = "PlannerCrashed"
+            self.plan_error = PlannerCrashed
             return False
         self.plan_error = None
         self.plans_made += 1

@@ -29,7 +29,9 @@ Phases of a flight:
     DONE            LAND is in; we no longer command
     STOPPED         the pilot (or an autopilot failsafe) took another mode:
                     we stop commanding at once, say so, and never take over
-                    again by ourselves
+                    again by ourselves (so too after a disarm, an arming or
+                    take-off timeout, or shutdown: companion.core.safety words
+                    every stop)
 """
 
 from __future__ import annotations
@@ -47,13 +49,14 @@ from companion.core.telemetry import (Attitude, CommandAck, GlobalOrigin, Heartb
                                       LocalPosition, StatusText)
 from companion.core.mission import Goal, MissionProgress, resolve_goals
 from companion.core.navigator import Navigator
+from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
 from companion.core.tracks import Rejected as TrackRejected, TrackTable
 
 log = logging.getLogger(__name__)
 
 # MAV_SEVERITY and MAV_STATE (common.xml / minimal.xml).
-SEVERITY_CRITICAL, SEVERITY_WARNING, SEVERITY_NOTICE, SEVERITY_INFO = 2, 4, 5, 6
+SEVERITY_WARNING, SEVERITY_NOTICE, SEVERITY_INFO = 4, 5, 6
 MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 3, 4
 MAV_RESULT_ACCEPTED = 0
 
@@ -172,9 +175,9 @@ class Node:
             self._engaged = True
         ours = self.phase is Phase.FINISHING and self.flavor.in_final_mode(hb, "land")
         if self._engaged and not in_mode and not ours and self.phase in _COMMANDING | {Phase.ARMING}:
-            self._stop(now, f"Mode {self.flavor.mode_name(hb)}: companion stopped")
+            self._stop(now, Reason.PILOT_MODE_CHANGE, mode=self.flavor.mode_name(hb))
         elif previous is not None and previous.armed and not hb.armed and self.phase in _COMMANDING:
-            self._stop(now, "Vehicle disarmed: companion stopped")
+            self._stop(now, Reason.VEHICLE_DISARMED)
 
     def _handle_track(self, obs: AnimalObservation, now: float, source: tuple[int, int]) -> None:
         if source[1] not in self.config.link.detector_component_ids:
@@ -223,7 +226,7 @@ class Node:
     def _arming(self, now: float) -> None:
         hb = self.heartbeat
         if now - self._arming_since_s > ARM_TIMEOUT_S:
-            self._stop(now, "Companion: could not arm, giving up")
+            self._stop(now, Reason.ARM_TIMED_OUT)
             return
         if self.flavor.streams_before_engage:
             self._stream_hold(now)
@@ -247,7 +250,7 @@ class Node:
         north, east, down = self._launch_ned
         target_down = down - self.config.mission.takeoff_alt_m
         if now - self._takeoff_since_s > TAKEOFF_TIMEOUT_S:
-            self._stop(now, "Companion: take-off timed out, stopped")
+            self._stop(now, Reason.TAKEOFF_TIMED_OUT)
             return
         if not self.flavor.takeoff_by_command:
             self._stream(now, Setpoint(now, north, east, target_down, yaw_rad=self.yaw_rad))
@@ -355,7 +358,7 @@ class Node:
         straight over the animals), and tell the operator."""
         if self.phase in _COMMANDING:
             self._out.append(self.flavor.final("hold"))
-        self._stop(now, "Companion shutting down: stopped")
+        self._stop(now, Reason.SHUTTING_DOWN)
         out, self._out = self._out, []
         return out
 
@@ -386,9 +389,13 @@ class Node:
             self._out.append(command)
             self._timers[key] = now + RETRY_S
 
-    def _stop(self, now: float, text: str) -> None:
-        self.phase = Phase.STOPPED
-        self._say(now, SEVERITY_CRITICAL, text)
+    def _stop(self, now: float, reason: Reason, **details: str) -> None:
+        """Carry out what the safety table says for a stopping event: stop
+        commanding for good and tell the operator in the table's words."""
+        decision = decision_for(reason, **details)
+        if decision.action is Action.STOP_COMMANDING:
+            self.phase = Phase.STOPPED
+        self._say(now, int(decision.severity), decision.text)
 
     def _say(self, now: float, severity: int, text: str) -> None:
         text = text[:50]

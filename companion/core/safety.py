@@ -3,34 +3,55 @@
     decision = decide(SafetyInputs(now_s=now, telemetry_time_s=last_position_s, ...), config.safety)
     if should_announce(previous, decision): send STATUSTEXT(decision.severity, decision.text)
 
-`decide` is a pure decision table. The conditions, in priority order (the
-first that holds wins; the order says which danger dominates):
+    stop = decision_for(Reason.PILOT_MODE_CHANGE, mode="POSCTL")     # an event the node saw
+
+TABLE maps every reason to (action, text, severity). Two kinds of condition
+lead there. Events end the companion's flight for good, whatever else holds,
+so they outrank everything; the node looks them up with `decision_for` when
+it sees one:
+
+====  ====================  ====================  ===========================================
+ #    reason                action                event
+====  ====================  ====================  ===========================================
+ -    pilot_mode_change     STOP_COMMANDING       the pilot (or an autopilot failsafe) has
+                                                  taken over: anything we send fights them;
+                                                  never switch back by ourselves
+ -    vehicle_disarmed      STOP_COMMANDING       the vehicle disarmed while we commanded
+ -    arm_timed_out         STOP_COMMANDING       arming did not happen within the timeout
+ -    takeoff_timed_out     STOP_COMMANDING       the climb did not reach its altitude
+ -    shutting_down         STOP_COMMANDING       the daemon is stopping
+====  ====================  ====================  ===========================================
+
+`decide` is a pure decision table over the state at one moment. The
+conditions, in priority order (the first that holds wins; the order says
+which danger dominates):
 
 ====  ====================  ====================  ===========================================
  #    reason                action                why this rank
 ====  ====================  ====================  ===========================================
- 1    pilot_mode_change     STOP_COMMANDING       the pilot (or an autopilot failsafe) has
-                                                  taken over: anything we send fights them;
-                                                  never switch back by ourselves
- 2    telemetry_stale       HOLD                  no position newer than telemetry_timeout_s
+ 1    telemetry_stale       HOLD                  no position newer than telemetry_timeout_s
                                                   (or none yet): every other check is blind;
                                                   stop path setpoints, hold the last position
- 3    outside_geofence      RETURN_INSIDE         the fence is never to be exceeded: head for
+ 2    outside_geofence      RETURN_INSIDE         the fence is never to be exceeded: head for
                                                   the nearest point inside (Guidance.clamp)
- 4    boxed_in              HOLD                  StartBlocked: no free cell reachable at all
- 5    no_path               HOLD                  NoPath: no route around the keep-outs
- 6    plan_invalid          HOLD                  the planner rejected its input (InvalidInput)
+ 3    boxed_in              HOLD                  StartBlocked: no free cell reachable at all
+ 4    no_path               HOLD                  NoPath, GoalBlocked, any other PlanningError:
+                                                  no route around the keep-outs
+ 5    plan_invalid          HOLD                  the planner rejected its input (InvalidInput)
                                                   or failed unexpectedly (PlannerCrashed)
- 7    no_plan               HOLD                  no plan yet
- 8    plan_stale            HOLD                  the last plan is older than plan_timeout_s
- 9    animal_approaching    ESCAPE                the start is inside a keep-out (an animal
+ 6    no_plan               HOLD                  no plan yet
+ 7    plan_stale            HOLD                  the last plan is older than plan_timeout_s
+ 8    animal_approaching    ESCAPE                the start is inside a keep-out (an animal
                                                   came close): follow the plan's escape leg,
                                                   the shortest way out
-10    goal_in_zone          WAIT                  the goal is inside a keep-out: fly to the
+ 9    goal_in_zone          WAIT                  the goal is inside a keep-out: fly to the
                                                   nearest safe point, hold there, continue
                                                   when it clears (the next plans say so)
-11    nominal               FOLLOW                follow the plan
+10    nominal               FOLLOW                follow the plan
 ====  ====================  ====================  ===========================================
+
+Planning failures arrive as their classes (companion.core.errors) and map
+through PLAN_ERRORS along the class hierarchy, most specific first.
 
 HOLD means: keep streaming setpoints (PX4 leaves OFFBOARD without them) but
 only a position hold, never the path. Texts fit MAVLink's STATUSTEXT (50
@@ -44,6 +65,7 @@ import math
 from dataclasses import dataclass
 
 from companion.core.config import SafetyConfig
+from companion.core.errors import GoalBlocked, InvalidInput, NoPath, PlannerCrashed, PlanningError, StartBlocked
 
 # STATUSTEXT (#253) text is char[50], "without null termination character"
 # (common.xml; mavlink_msg_statustext.h MAVLINK_MSG_STATUSTEXT_FIELD_TEXT_LEN 50;
@@ -83,6 +105,10 @@ class Action(str, enum.Enum):
 
 class Reason(str, enum.Enum):
     PILOT_MODE_CHANGE = "pilot_mode_change"
+    VEHICLE_DISARMED = "vehicle_disarmed"
+    ARM_TIMED_OUT = "arm_timed_out"
+    TAKEOFF_TIMED_OUT = "takeoff_timed_out"
+    SHUTTING_DOWN = "shutting_down"
     TELEMETRY_STALE = "telemetry_stale"
     OUTSIDE_GEOFENCE = "outside_geofence"
     BOXED_IN = "boxed_in"
@@ -108,8 +134,13 @@ class SafetyDecision:
 
 
 # The table: reason -> (action, text, severity). Order of checks is in decide().
+# A text may name a detail of the event ({mode}); decision_for fills it in.
 TABLE: dict[Reason, tuple[Action, str, Severity]] = {
-    Reason.PILOT_MODE_CHANGE: (Action.STOP_COMMANDING, "Mode changed by pilot: companion stopped", Severity.WARNING),
+    Reason.PILOT_MODE_CHANGE: (Action.STOP_COMMANDING, "Mode {mode}: companion stopped", Severity.CRITICAL),
+    Reason.VEHICLE_DISARMED: (Action.STOP_COMMANDING, "Vehicle disarmed: companion stopped", Severity.CRITICAL),
+    Reason.ARM_TIMED_OUT: (Action.STOP_COMMANDING, "Companion: could not arm, giving up", Severity.CRITICAL),
+    Reason.TAKEOFF_TIMED_OUT: (Action.STOP_COMMANDING, "Companion: take-off timed out, stopped", Severity.CRITICAL),
+    Reason.SHUTTING_DOWN: (Action.STOP_COMMANDING, "Companion shutting down: stopped", Severity.CRITICAL),
     Reason.TELEMETRY_STALE: (Action.HOLD, "Telemetry lost: holding position", Severity.CRITICAL),
     Reason.OUTSIDE_GEOFENCE: (Action.RETURN_INSIDE, "Outside geofence: returning inside", Severity.CRITICAL),
     Reason.BOXED_IN: (Action.HOLD, "Boxed in by animal zones: holding", Severity.ERROR),
@@ -122,30 +153,34 @@ TABLE: dict[Reason, tuple[Action, str, Severity]] = {
     Reason.NOMINAL: (Action.FOLLOW, "Path clear: following mission", Severity.INFO),
 }
 
-# Planner exception class names (companion.core.errors) -> reason.
-PLAN_ERRORS: dict[str, Reason] = {
-    "StartBlocked": Reason.BOXED_IN,
-    "GoalBlocked": Reason.NO_PATH,
-    "NoPath": Reason.NO_PATH,
-    "PlanningError": Reason.NO_PATH,
-    "InvalidInput": Reason.PLAN_INVALID,
-    "PlannerCrashed": Reason.PLAN_INVALID,     # navigator caught an unexpected error
+# Planning failure classes (companion.core.errors) -> reason. plan_error_reason
+# walks a failure's class hierarchy, most specific first, so a PlanningError
+# subclass without a row of its own still maps (as its parent does); the tests
+# insist that each has its own row.
+PLAN_ERRORS: dict[type[Exception], Reason] = {
+    StartBlocked: Reason.BOXED_IN,
+    GoalBlocked: Reason.NO_PATH,
+    NoPath: Reason.NO_PATH,
+    PlannerCrashed: Reason.PLAN_INVALID,      # the navigator caught an unexpected error
+    PlanningError: Reason.NO_PATH,
+    InvalidInput: Reason.PLAN_INVALID,
 }
+
+PlanError = type[PlanningError] | type[InvalidInput]
 
 
 @dataclass(frozen=True)
 class SafetyInputs:
     """What the node knows, as plain values (times on the node's clock).
 
-    `plan_error` is the class name of the last planning failure (None: the
-    last attempt succeeded); `plan_time_s` is when the plan in use was made;
-    the flags describe that plan."""
+    `plan_error` is the class of the last planning failure (None: the last
+    attempt succeeded); `plan_time_s` is when the plan in use was made; the
+    flags describe that plan."""
     now_s: float
     telemetry_time_s: float | None = None
-    pilot_mode_change: bool = False
     outside_geofence: bool = False
     plan_time_s: float | None = None
-    plan_error: str | None = None
+    plan_error: PlanError | None = None
     start_escaped: bool = False
     goal_substituted: bool = False
 
@@ -155,21 +190,30 @@ def decide(inputs: SafetyInputs, config: SafetyConfig | None = None) -> SafetyDe
     return decision_for(_reason(inputs, config or SafetyConfig()))
 
 
-def decision_for(reason: Reason) -> SafetyDecision:
+def decision_for(reason: Reason, **details: str) -> SafetyDecision:
+    """The table's row for `reason`, its text filled in with `details`
+    (mode= for PILOT_MODE_CHANGE). A filled-in text is cut to what STATUSTEXT
+    holds: a long mode name must not keep the operator from hearing of a stop."""
     action, text, severity = TABLE[reason]
-    return SafetyDecision(action, reason, text, severity)
+    return SafetyDecision(action, reason, text.format(**details)[:STATUSTEXT_MAX_CHARS], severity)
+
+
+def plan_error_reason(error: PlanError) -> Reason:
+    """The reason for a planning failure: the row of its nearest class in PLAN_ERRORS."""
+    for cls in error.__mro__:
+        if cls in PLAN_ERRORS:
+            return PLAN_ERRORS[cls]
+    raise TypeError(f"{error.__name__} is not a planning failure (companion.core.errors)")
 
 
 def _reason(i: SafetyInputs, cfg: SafetyConfig) -> Reason:
-    if i.pilot_mode_change:
-        return Reason.PILOT_MODE_CHANGE
     if (i.telemetry_time_s is None or not math.isfinite(i.telemetry_time_s)
             or i.now_s - i.telemetry_time_s > cfg.telemetry_timeout_s):
         return Reason.TELEMETRY_STALE
     if i.outside_geofence:
         return Reason.OUTSIDE_GEOFENCE
     if i.plan_error is not None:
-        return PLAN_ERRORS.get(i.plan_error, Reason.NO_PATH)
+        return plan_error_reason(i.plan_error)
     if i.plan_time_s is None:
         return Reason.NO_PLAN
     if i.now_s - i.plan_time_s > cfg.plan_timeout_s:

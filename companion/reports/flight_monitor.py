@@ -22,7 +22,8 @@ from companion.core.node import Node, Phase
 from companion.core.safety import TABLE as SAFETY_TABLE
 from companion.core.species import SpeciesTable
 
-_SAFETY_TEXTS = {text: reason.value for reason, (_action, text, _sev) in SAFETY_TABLE.items()}
+# The navigator's announced decisions; the stops (STOP_COMMANDING) stay plain events.
+_SAFETY_TEXTS = {text: reason.value for reason, (action, text, _sev) in SAFETY_TABLE.items() if action.sends_setpoints}
 CLOSEST_EVERY_S = 0.2        # closest-approach bookkeeping (0.2 s at 5 m/s: 1 m)
 
 

@@ -14,7 +14,8 @@ from companion.core.telemetry import (MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT
                                       CopterMode, Heartbeat, LocalPosition, Px4AutoSubMode, Px4MainMode,
                                       px4_custom_mode)
 from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
-from companion.core.node import Node, Phase
+from companion.core.node import ARM_TIMEOUT_S, TAKEOFF_TIMEOUT_S, Node, Phase
+from companion.core.safety import Action, Reason, decision_for
 
 SPECIES = load_species()
 AUTOPILOT = (1, 1)
@@ -54,6 +55,24 @@ def run(node, hb, t0, t1, *, down=0.0, dt=0.02):
 
 def commands(out, command):
     return [(t, item) for t, item in out if isinstance(item, Command) and item.command == command]
+
+
+def texts(out):
+    return [item for _, item in out if isinstance(item, OperatorText)]
+
+
+def said(decision):
+    """The STATUSTEXT the node sends for a safety decision."""
+    return OperatorText(int(decision.severity), decision.text)
+
+
+def flying_px4_mission():
+    """A node flying its mission on PX4 in OFFBOARD, 20 m up, at t = 2 s."""
+    node = Node(config(arm_and_takeoff=False), SPECIES)
+    run(node, px4_heartbeat(), 0.0, 1.0, down=-20.0)
+    run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=True), 1.0, 2.0, down=-20.0)
+    assert node.phase is Phase.MISSION
+    return node
 
 
 def test_own_heartbeat_goes_out_at_1_hz_before_anything_is_heard():
@@ -131,14 +150,22 @@ def test_no_arming_while_an_animal_is_near_the_launch_point():
 
 
 def test_a_mode_the_pilot_selects_stops_the_companion_and_it_never_takes_over_again():
+    # Given a node the pilot engaged (it waited in WAIT_PILOT) flying its mission
     node = Node(config(arm_and_takeoff=False), SPECIES)
     run(node, px4_heartbeat(), 0.0, 1.0, down=-20.0)
     assert node.phase is Phase.WAIT_PILOT
     run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=True), 1.0, 2.0, down=-20.0)
     assert node.phase is Phase.MISSION
+
+    # When the pilot selects POSCTL
     out = run(node, px4_heartbeat(Px4MainMode.POSCTL, 0, armed=True), 2.0, 2.1, down=-20.0)
-    assert node.phase is Phase.STOPPED
-    assert any(isinstance(i, OperatorText) and "companion stopped" in i.text for _, i in out)
+
+    # Then the node stops, in the safety table's words and severity
+    stop = decision_for(Reason.PILOT_MODE_CHANGE, mode="POSCTL")
+    assert stop.action is Action.STOP_COMMANDING and node.phase is Phase.STOPPED
+    assert said(stop) in texts(out) and stop.text == "Mode POSCTL: companion stopped"
+
+    # And when OFFBOARD comes back, it never takes over again by itself
     out = run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=True), 2.1, 5.0, down=-20.0)
     assert not [i for _, i in out if isinstance(i, (Setpoint, Command))]
     assert node.phase is Phase.STOPPED
@@ -163,13 +190,16 @@ def test_detector_clock_offset_is_learned_from_the_earliest_arrival():
 
 
 def test_shutdown_leaves_the_vehicle_holding_and_says_so():
-    node = Node(config(arm_and_takeoff=False), SPECIES)
-    run(node, px4_heartbeat(), 0.0, 1.0, down=-20.0)
-    run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=True), 1.0, 2.0, down=-20.0)
+    # Given a node flying its mission
+    node = flying_px4_mission()
+
+    # When the daemon shuts it down
     out = node.shutdown(2.0)
+
+    # Then it hands the vehicle to the autopilot's hold and stops, as the table says
     hold = [i for i in out if isinstance(i, Command) and i.command == MAV_CMD_DO_SET_MODE]
     assert hold and hold[0].params[1:] == (Px4MainMode.AUTO, Px4AutoSubMode.LOITER)
-    assert any(isinstance(i, OperatorText) for i in out) and node.phase is Phase.STOPPED
+    assert said(decision_for(Reason.SHUTTING_DOWN)) in out and node.phase is Phase.STOPPED
 
 
 def test_a_mission_without_waypoints_keeps_station_where_it_was_engaged():
@@ -198,12 +228,43 @@ def test_ardupilot_repeats_nav_takeoff_until_the_climb_shows():
 
 
 def test_a_disarm_while_commanding_stops_the_companion():
-    node = Node(config(arm_and_takeoff=False), SPECIES)
-    run(node, px4_heartbeat(), 0.0, 1.0, down=-20.0)
-    run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=True), 1.0, 2.0, down=-20.0)
+    # Given a node flying its mission
+    node = flying_px4_mission()
+
+    # When the vehicle disarms
     out = run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=False), 2.0, 2.5, down=-20.0)
+
+    # Then the node stops and says so in the table's words
     assert node.phase is Phase.STOPPED
-    assert any(isinstance(i, OperatorText) and "disarmed" in i.text for _, i in out)
+    assert said(decision_for(Reason.VEHICLE_DISARMED)) in texts(out)
+    assert "disarmed" in decision_for(Reason.VEHICLE_DISARMED).text
+
+
+def test_an_autopilot_that_never_arms_stops_the_companion_after_the_arming_timeout():
+    # Given ArduPilot in GUIDED that ignores every ARM command
+    node = Node(config(), SPECIES)
+
+    # When the arming timeout passes
+    out = run(node, copter_heartbeat(CopterMode.GUIDED), 0.0, ARM_TIMEOUT_S + 1.0, dt=0.1)
+
+    # Then the node gives up and stops, as the table says
+    assert commands(out, MAV_CMD_COMPONENT_ARM_DISARM) and node.phase is Phase.STOPPED
+    assert texts(out)[-1] == said(decision_for(Reason.ARM_TIMED_OUT))
+
+
+def test_a_take_off_that_never_climbs_stops_the_companion_after_the_take_off_timeout():
+    # Given ArduPilot armed in GUIDED that never leaves the ground
+    node = Node(config(), SPECIES)
+    run(node, copter_heartbeat(CopterMode.GUIDED), 0.0, 1.0)
+    run(node, copter_heartbeat(CopterMode.GUIDED, armed=True), 1.0, 1.1)
+    assert node.phase is Phase.TAKEOFF
+
+    # When the take-off timeout passes
+    out = run(node, copter_heartbeat(CopterMode.GUIDED, armed=True), 1.1, 1.1 + TAKEOFF_TIMEOUT_S + 1.0, dt=0.1)
+
+    # Then the node stops, as the table says
+    assert node.phase is Phase.STOPPED
+    assert texts(out)[-1] == said(decision_for(Reason.TAKEOFF_TIMED_OUT))
 
 
 def test_messages_the_codec_rejects_are_counted_by_type_and_logged_sparingly(caplog):
