@@ -40,7 +40,8 @@ from dataclasses import dataclass, field
 
 from companion.configfiles.reader import load_species
 from companion.mavlink import dialect
-from companion.mavlink.codec import Codec, observation_to_animal_track
+from companion.mavlink.codec import Codec
+from companion.mavlink.outbound import observation_to_animal_track
 from companion.animals.field import AnimalField
 from sim.physics import dynamics
 from sim.autopilot.autopilot import Autopilot

@@ -47,7 +47,8 @@ from companion.core.config import CompanionConfig, MissionConfig, Waypoint
 from companion.configfiles.reader import load_species
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
-from companion.mavlink.codec import Codec, observation_to_animal_track
+from companion.mavlink.codec import Codec
+from companion.mavlink.outbound import observation_to_animal_track
 from companion.core.messages import AnimalObservation
 from companion.core.node import Node, Phase
 

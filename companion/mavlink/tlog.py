@@ -25,7 +25,7 @@ from typing import Iterator
 
 from companion.core.errors import LogError
 from companion.mavlink import codec as mavcodec
-from companion.mavlink.codec import BAD_CRC, INCOMPLETE, KNOWN, UNKNOWN, probe
+from companion.mavlink.framing import BAD_CRC, INCOMPLETE, KNOWN, UNKNOWN, probe
 
 logger = logging.getLogger(__name__)
 

@@ -24,7 +24,8 @@ from companion.core.errors import InvalidInput, LogError
 from companion.logs import read_trajectory
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
-from companion.mavlink.codec import Codec, observation_to_animal_track
+from companion.mavlink.codec import Codec
+from companion.mavlink.outbound import observation_to_animal_track
 from companion.core.messages import AnimalObservation
 from companion.core.node import Node
 from companion.replay.rerun import commands_along, replay_own

@@ -97,7 +97,8 @@ def test_daemon_flies_against_the_sitl_then_stops_cleanly_on_request(sitl, tmp_p
 def test_tracks_arrive_on_an_extra_detector_link_only_from_detector_components(tmp_path):
     """--detector CONN: an onboard detector process talks to the companion
     directly; its ANIMAL_TRACKs reach the track table, a stranger's do not."""
-    from companion.mavlink.codec import Codec, observation_to_animal_track
+    from companion.mavlink.codec import Codec
+    from companion.mavlink.outbound import observation_to_animal_track
     from companion.mavlink.link import Link
     from companion.core.messages import AnimalObservation
 
