@@ -1,10 +1,11 @@
 """Map furniture for companion.reports.render's Canvas: metre axes around the map,
 and a scale bar and north arrow in its corners.
 
-The Canvas decides the layout and the default tick step and bar length; this
-module draws them, given a `MapView` (the grid, pixels per cell, font and
-ink). Corner items go, by default, to the corner where the map drawn so far
-is emptiest, so they cover as little as possible.
+The Canvas decides the layout and the default tick step and bar length
+(1-2-5 steps: `nice_step`, `nice_floor`); this module draws them, given a
+`MapView` (the grid, pixels per cell, font and ink). Corner items go, by
+default, to the corner where the map drawn so far is emptiest, so they
+cover as little as possible.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from companion.core.grid import GridSpec
 
+Color = tuple[int, int, int]
 CORNERS = ("upper right", "upper left", "lower left", "lower right")
 TICK_PX = 5
 _WHITE = (255, 255, 255)
@@ -30,13 +32,36 @@ def metres_label(value: float, step: float) -> str:
     return "0" if text.strip("-0.") == "" else text
 
 
+def nice_step(span: float, max_ticks: int) -> float:
+    """The smallest 1, 2 or 5 x 10^k that cuts `span` into at most `max_ticks` steps."""
+    if not (span > 0 and math.isfinite(span)):
+        return 1.0
+    raw = span / max(1, max_ticks)
+    power = 10.0 ** math.floor(math.log10(raw))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * power >= raw * (1 - 1e-9):
+            return m * power
+    return 10.0 * power
+
+
+def nice_floor(value: float) -> float:
+    """The largest 1, 2 or 5 x 10^k not above `value` (a scale bar's length)."""
+    if not (value > 0 and math.isfinite(value)):
+        return 1.0
+    power = 10.0 ** math.floor(math.log10(value))
+    for m in (5.0, 2.0, 1.0):
+        if m * power <= value * (1 + 1e-9):
+            return m * power
+    return power
+
+
 @dataclass(frozen=True)
 class MapView:
     """What furniture needs to know about a north-up map of one grid."""
     grid: GridSpec
     cell_px: int
     font: ImageFont.ImageFont
-    ink: tuple[int, int, int]
+    ink: Color
 
     @property
     def map_size_px(self) -> tuple[int, int]:
@@ -86,7 +111,7 @@ class Axes:
         bottom = pad + TICK_PX + 2 * h + 10                 # tick labels, then the east axis title
         return left, top, right, bottom
 
-    def draw_metre_lines(self, d: ImageDraw.ImageDraw, view: MapView, color: tuple[int, int, int]) -> None:
+    def draw_metre_lines(self, d: ImageDraw.ImageDraw, view: MapView, color: Color) -> None:
         """Grid lines at every tick, on the map-sized picture."""
         map_w, map_h = view.map_size_px
         north, east = self.ticks(view)
@@ -184,7 +209,7 @@ def corner_box(view: MapView, corner: str, size: tuple[int, int]) -> tuple[int, 
 
 
 def emptiest_corner(raster: Image.Image, view: MapView, size: tuple[int, int], taken: set[str],
-                    background: tuple[int, int, int]) -> str:
+                    background: Color) -> str:
     """The free corner whose box covers the fewest drawn pixels (ties: CORNERS order)."""
     pixels = np.asarray(raster)
     drawn = (pixels != np.array(background, dtype=np.uint8)).any(axis=2)
@@ -201,7 +226,7 @@ def emptiest_corner(raster: Image.Image, view: MapView, size: tuple[int, int], t
 
 
 def draw_corner_items(raster: Image.Image, d: ImageDraw.ImageDraw, items: list[CornerItem], view: MapView,
-                      background: tuple[int, int, int]) -> None:
+                      background: Color) -> None:
     """Place every item (fixed corners first, then "auto" ones in the emptiest
     free corner of `raster`) and draw it in a white box on the map."""
     taken: set[str] = {f.corner for f in items if f.corner != "auto"}

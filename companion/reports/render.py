@@ -19,7 +19,8 @@ and a legend frame the map. Nothing here is used by the planning core.
 and faint metre grid lines inside it; `scale_bar()` and `north_arrow()` sit
 in a corner of the map, by default the one where the map drawn so far is
 emptiest, so they cover as little as possible. The Canvas picks their
-default tick step and bar length; companion.reports.map_furniture draws them.
+default tick step and bar length (1-2-5 steps); companion.reports.map_furniture
+draws them. The legend under the map is companion.reports.legend's.
 
 Cell (row, col) is drawn with row 0 at the bottom (companion.core.grid): this is
 the only place rows are flipped for display.
@@ -29,7 +30,6 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
@@ -37,12 +37,11 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from companion.core.grid import GridSpec
-from companion.reports.map_furniture import (Axes, CornerItem, MapView, NorthArrow, ScaleBar, check_corner,
-                                      draw_corner_items)
+from companion.reports.legend import Legend
+from companion.reports.map_furniture import (Axes, Color, CornerItem, MapView, NorthArrow, ScaleBar,
+                                             check_corner, draw_corner_items, nice_floor, nice_step)
 
 log = logging.getLogger(__name__)
-
-Color = tuple[int, int, int]
 
 # A small palette close to the paper's figures (white free, black obstacles,
 # grey expansion, yellow start, green goal) plus our own layers.
@@ -62,42 +61,11 @@ METRE_LINE: Color = (232, 232, 232)
 TEXT: Color = (0, 0, 0)
 
 
-
-def nice_step(span: float, max_ticks: int) -> float:
-    """The smallest 1, 2 or 5 x 10^k that cuts `span` into at most `max_ticks` steps."""
-    if not (span > 0 and math.isfinite(span)):
-        return 1.0
-    raw = span / max(1, max_ticks)
-    power = 10.0 ** math.floor(math.log10(raw))
-    for m in (1.0, 2.0, 5.0, 10.0):
-        if m * power >= raw * (1 - 1e-9):
-            return m * power
-    return 10.0 * power
-
-
-def nice_floor(value: float) -> float:
-    """The largest 1, 2 or 5 x 10^k not above `value` (a scale bar's length)."""
-    if not (value > 0 and math.isfinite(value)):
-        return 1.0
-    power = 10.0 ** math.floor(math.log10(value))
-    for m in (5.0, 2.0, 1.0):
-        if m * power <= value * (1 + 1e-9):
-            return m * power
-    return power
-
-
 def _font(size: int) -> ImageFont.ImageFont:
     try:
         return ImageFont.load_default(size=size)
     except TypeError:  # Pillow < 10.1 has one bitmap size
         return ImageFont.load_default()
-
-
-@dataclass(frozen=True)
-class _LegendItem:
-    label: str
-    color: Color
-    kind: str  # "box" | "line" | "dot"
 
 
 class Canvas:
@@ -119,9 +87,9 @@ class Canvas:
         self._raster = np.empty((grid.rows, grid.cols, 3), dtype=np.uint8)
         self._raster[:] = background
         self._vectors: list[Callable[[ImageDraw.ImageDraw], None]] = []
-        self._legend: list[_LegendItem] = []
         self._background = background
         self._font = _font(int(font_px) if font_px else max(11, min(18, self.cell_px // 2 + 4)))
+        self._legend = Legend(self._font, TEXT)
         self._pad = 28 if axis_labels is not None else 8
         self._origin = (self._pad, self._pad)
         self._view = MapView(grid, self.cell_px, self._font, TEXT)
@@ -280,8 +248,8 @@ class Canvas:
         title_h = self._text_height() + 10 if self.title else 0
         left, top, right, bottom = self._margins()
         width = left + map_w + right
-        legend_rows = self._legend_rows(width)
-        legend_h = len(legend_rows) * (self._text_height() + 8) + (6 if legend_rows else 0)
+        legend_rows = self._legend.rows(width)
+        legend_h = Legend.height(legend_rows, self._text_height())
         height = title_h + top + map_h + bottom + legend_h
         img = Image.new("RGB", (width, height), (255, 255, 255))
         raster = Image.fromarray(self._raster[::-1])   # row 0 at the bottom: north up
@@ -310,7 +278,7 @@ class Canvas:
             self._axes.draw(d, self._view, self._origin)
         if self.title:
             d.text((width / 2, 5), self.title, fill=TEXT, font=self._font, anchor="mt")
-        self._draw_legend(d, legend_rows, title_h + top + map_h + bottom)
+        self._legend.draw(d, legend_rows, title_h + top + map_h + bottom, self._text_height())
         return img
 
     def save(self, path: str | Path) -> Path:
@@ -341,44 +309,11 @@ class Canvas:
         return x + ox, y + oy
 
     def _add_legend(self, label: str | None, color: Color, kind: str) -> "Canvas":
-        if label and all(item.label != label for item in self._legend):
-            self._legend.append(_LegendItem(label, color, kind))
+        self._legend.add(label, color, kind)
         return self
 
     def _text_height(self) -> int:
         return self._view.text_height()
-
-    def _entry_width(self, item: _LegendItem) -> int:
-        return int(self._font.getlength(item.label)) + 36
-
-    def _legend_rows(self, width: int) -> list[list[_LegendItem]]:
-        rows: list[list[_LegendItem]] = []
-        used = width
-        for item in self._legend:
-            w = self._entry_width(item)
-            if not rows or used + w > width - 8:
-                rows.append([])
-                used = 8
-            rows[-1].append(item)
-            used += w
-        return rows
-
-    def _draw_legend(self, d: ImageDraw.ImageDraw, rows: list[list[_LegendItem]], top: int) -> None:
-        h = self._text_height()
-        y = top + 4
-        for row in rows:
-            x = 8
-            for item in row:
-                cy = y + h / 2
-                if item.kind == "line":
-                    d.line((x, cy, x + 22, cy), fill=item.color, width=3)
-                elif item.kind == "dot":
-                    d.ellipse((x + 6, cy - 5, x + 16, cy + 5), fill=item.color)
-                else:
-                    d.rectangle((x + 2, cy - 7, x + 20, cy + 7), fill=item.color, outline=TEXT)
-                d.text((x + 28, cy), item.label, fill=TEXT, font=self._font, anchor="lm")
-                x += self._entry_width(item)
-            y += h + 8
 
     def _margins(self) -> tuple[int, int, int, int]:
         """Space around the map (left, top, right, bottom) below the title."""

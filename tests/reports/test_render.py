@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from companion.reports import render
+from companion.reports import map_furniture, render
 from companion.core.grid import GridSpec
 
 GRID = GridSpec(0.0, 0.0, 1.0, rows=4, cols=6)
@@ -123,11 +123,11 @@ def margins(img, canvas):
 
 
 def test_nice_steps_are_1_2_5_times_a_power_of_ten():
-    assert render.nice_step(1030.0, 8) == 200.0          # 1030 / 8 = 129 -> 200
-    assert render.nice_step(14.0, 8) == 2.0
-    assert render.nice_step(0.3, 8) == 0.05
-    assert render.nice_floor(257.0) == 200.0 and render.nice_floor(99.0) == 50.0
-    assert render.nice_floor(0.7) == 0.5 and render.nice_floor(100.0) == 100.0
+    assert map_furniture.nice_step(1030.0, 8) == 200.0          # 1030 / 8 = 129 -> 200
+    assert map_furniture.nice_step(14.0, 8) == 2.0
+    assert map_furniture.nice_step(0.3, 8) == 0.05
+    assert map_furniture.nice_floor(257.0) == 200.0 and map_furniture.nice_floor(99.0) == 50.0
+    assert map_furniture.nice_floor(0.7) == 0.5 and map_furniture.nice_floor(100.0) == 100.0
 
 
 def test_axes_label_metre_ticks_in_the_left_and_bottom_margins():
