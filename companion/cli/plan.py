@@ -27,7 +27,8 @@ import numpy as np
 from companion.reports import render
 from companion.core.errors import InvalidInput, PlanningError
 from companion.studies.movingai import from_cell, load_map, load_scen
-from companion.studies.plan_scenario import PlanResult, load_scenario, solve
+from companion.studies.plan_scenario import load_plan_scenario
+from companion.studies.plan_solver import PlanResult, solve
 from companion.core.search import astar
 
 log = logging.getLogger(__name__)
@@ -69,7 +70,7 @@ def run_scenario(path: Path, *, png: Path | None = None, as_json: bool = False,
     if species_file is not None:
         from companion.configfiles.reader import load_species
         species = load_species(species_file)
-    scenario = load_scenario(path, species)
+    scenario = load_plan_scenario(path, species)
     result = solve(scenario, timer=time.perf_counter)
     if png is not None:
         plan_canvas(result).save(png)

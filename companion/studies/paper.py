@@ -27,7 +27,8 @@ from typing import Callable, TextIO
 
 from companion.reports import render
 from companion.cli.plan import plan_canvas
-from companion.studies.plan_scenario import PlanResult, Scenario, load_scenario, plan, solve
+from companion.studies.plan_scenario import PlanScenario, load_plan_scenario
+from companion.studies.plan_solver import PlanResult, plan, solve
 
 log = logging.getLogger(__name__)
 
@@ -49,12 +50,12 @@ class Row:
     our_length_m: float
 
 
-def variants(base: Scenario, n: int) -> list[tuple[str, Scenario]]:
+def variants(base: PlanScenario, n: int) -> list[tuple[str, PlanScenario]]:
     return [(label, base.with_inflation(n=n, mode=mode, footprint=footprint))
             for mode, footprint, label in MODELS]
 
 
-def median_seconds(scenario: Scenario, runs: int, timer: Callable[[], float]) -> float:
+def median_seconds(scenario: PlanScenario, runs: int, timer: Callable[[], float]) -> float:
     """Median wall time of one plan (inflation + search + pruning)."""
     plan(scenario)  # warm caches
     times = []
@@ -76,7 +77,7 @@ def figure(results: list[tuple[str, PlanResult]], n: int, cell_px: int = 36):
 
 def reproduce(out_dir: Path, *, runs: int = 2000, scenario_path: Path = PAPER_SCENARIO,
               timer: Callable[[], float] = time.perf_counter) -> list[Row]:
-    base = load_scenario(scenario_path)
+    base = load_plan_scenario(scenario_path)
     rows = []
     for n in (0, 1, 2):
         results = [(label, solve(s)) for label, s in variants(base, n)]

@@ -7,12 +7,13 @@ import pytest
 from PIL import Image
 
 from companion.studies import paper
-from companion.studies.plan_scenario import load_scenario, solve
+from companion.studies.plan_scenario import load_plan_scenario
+from companion.studies.plan_solver import solve
 
 
 @pytest.fixture(scope="module")
 def base():
-    return load_scenario(paper.PAPER_SCENARIO)
+    return load_plan_scenario(paper.PAPER_SCENARIO)
 
 
 def test_the_map_is_the_papers_14_by_10_with_its_start_and_goal(base):

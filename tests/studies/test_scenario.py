@@ -1,4 +1,4 @@
-"""`companion plan` scenarios: the schema, its errors (file + key), and solve()."""
+"""`companion plan` scenarios: the schema, its errors (file + key), and solving them (plan_solver)."""
 
 from pathlib import Path
 
@@ -7,7 +7,8 @@ import pytest
 
 from companion.configfiles.reader import load_species
 from companion.core.errors import ConfigError, NoPath
-from companion.studies.plan_scenario import load_scenario, parse_scenario, solve
+from companion.studies.plan_scenario import load_plan_scenario, parse_plan_scenario
+from companion.studies.plan_solver import solve
 from companion.core.smoothing import line_is_free
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,7 +28,7 @@ def base(**overrides):
 
 
 def parse(data, species=None):
-    return parse_scenario(data, "test.yaml", species)
+    return parse_plan_scenario(data, "test.yaml", species)
 
 
 def error_of(data, species=None):
@@ -163,7 +164,7 @@ def test_load_reports_the_file_name(tmp_path):
                  "animals:\n  - {radius_m: 1, at: [2, 2]}\n  - {radius_m: 1, at: [3, 3]}\n"
                  "  - {specis: koala, at: [1, 1]}\n")
     with pytest.raises(ConfigError) as err:
-        load_scenario(f)
+        load_plan_scenario(f)
     assert str(err.value).startswith("paper_14x10.yaml: animals[2].specis: unknown key 'specis'")
 
 
@@ -233,5 +234,5 @@ def test_to_dict_is_plain_json():
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.name for p in SCENARIOS])
 def test_every_example_scenario_loads_and_solves(path):
-    r = solve(load_scenario(path))
+    r = solve(load_plan_scenario(path))
     assert len(r.cells) >= 2 and not r.path.goal_substituted
