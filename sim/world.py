@@ -46,7 +46,9 @@ from companion.animals.field import AnimalField
 from sim.physics import dynamics
 from sim.autopilot.autopilot import Autopilot
 from sim.autopilot.streams import Fields, Outgoing
-from sim.physics.controller import MOTORS_OFF, Controller, ControlTarget
+from sim.physics.control_target import ControlTarget
+from sim.physics.controller import Controller
+from sim.physics.mixer import MOTORS_OFF
 from sim.detector import Detector
 from sim.physics.dynamics import QuadState
 from sim.judge import Judge

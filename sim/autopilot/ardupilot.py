@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from sim.physics.controller import ControlTarget
+from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import (ACCEPTED, FAILED, FLAG_CUSTOM_MODE_ENABLED, FLAG_GUIDED_ENABLED,
                        FLAG_MANUAL_INPUT_ENABLED, FLAG_SAFETY_ARMED, FLAG_STABILIZE_ENABLED,

@@ -27,7 +27,7 @@ from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from sim.autopilot.ardupilot import ArduCopterLogic
 from sim.autopilot.commands import CommandHandlers
-from sim.physics.controller import ControlTarget
+from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import FlightLogic
 from sim.autopilot.params import ParamStore, params_for

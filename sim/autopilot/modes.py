@@ -20,7 +20,7 @@ import logging
 import math
 from dataclasses import dataclass
 
-from sim.physics.controller import ControlTarget
+from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
 from sim.autopilot.params import ParamStore
 

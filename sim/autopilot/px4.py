@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 
-from sim.physics.controller import ControlTarget
+from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import (ACCEPTED, DENIED, SEVERITY_CRITICAL, SEVERITY_INFO, TAKEOFF_REACHED_M,
                        TEMPORARILY_REJECTED, Decision, FlightLogic, Mode, hold_at)

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 from companion.mavlink import dialect as d
-from sim.physics.controller import ControlTarget
+from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import SEVERITY_CRITICAL, Mode, has_acceleration, has_position, has_velocity
 from sim.autopilot.streams import Outgoing

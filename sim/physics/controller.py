@@ -36,150 +36,40 @@ front of this cascade, so raw OFFBOARD steps reach it):
   (PX4 rejects that setpoint as invalid) brakes to zero velocity.
 
 API
-* `ControlTarget` (frozen): per-axis position / velocity / acceleration NED,
+* `ControlTarget` (frozen, sim.physics.control_target): per-axis position / velocity / acceleration NED,
   `yaw_rad`, `yaw_rate_rad_s`; None = not controlled, like PX4's NaN fields.
   Per axis: position given -> position control with the velocity (if any) as
   feed-forward; else velocity given -> velocity control; else acceleration
   given -> acceleration only. Acceleration, when given, is always added as
   feed-forward. Non-finite values raise companion.core.errors.InvalidInput.
-* `ControllerParams` (frozen): gains and limits, PX4 defaults where they exist.
+* `ControllerParams` (frozen, sim.physics.controller_params): gains and
+  limits, PX4 defaults where they exist.
 * `Controller(vehicle, params)`: `update(state, target, dt) -> (f1, f2, f3, f4)`
   rotor thrust commands in newtons (rotor order as sim.physics.dynamics), `reset()`
   on arming, `idle()` for armed-on-the-ground. After update the setpoints it
   used are readable: `velocity_setpoint_ned`, `acceleration_setpoint_ned`,
   `attitude_setpoint_rad`, `thrust_setpoint_n`.
-* `mix(vehicle, thrust_n, tau_p, tau_q, tau_r)`: the quad-X allocator.
-* `MOTORS_OFF`: (0, 0, 0, 0) for a disarmed vehicle.
+* sim.physics.mixer: `mix(vehicle, thrust_n, tau_p, tau_q, tau_r)`, the
+  quad-X allocator the cascade ends in, and `MOTORS_OFF`, (0, 0, 0, 0) for a
+  disarmed vehicle.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import numbers
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from companion.core.errors import InvalidInput
+from sim.physics.control_target import ControlTarget
+from sim.physics.controller_params import ControllerParams
 from sim.physics.dynamics import QuadState
+from sim.physics.mixer import allocate, mixer_constants
 
 if TYPE_CHECKING:   # type hints only: importing sim.physics.vehicle would pull in the YAML reader
     from sim.physics.vehicle import VehicleParams
 
 log = logging.getLogger(__name__)
-
-MOTORS_OFF = (0.0, 0.0, 0.0, 0.0)
-_SQRT2 = math.sqrt(2.0)
-
-
-def _check_finite(name: str, value) -> None:
-    if value is None:
-        return
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InvalidInput(name, value, "must be a finite number or None")
-
-
-@dataclass(frozen=True)
-class ControlTarget:
-    """What the vehicle should do. None = that field is not controlled."""
-    north_m: float | None = None
-    east_m: float | None = None
-    down_m: float | None = None
-    v_north_m_s: float | None = None
-    v_east_m_s: float | None = None
-    v_down_m_s: float | None = None
-    a_north_m_s2: float | None = None
-    a_east_m_s2: float | None = None
-    a_down_m_s2: float | None = None
-    yaw_rad: float | None = None
-    yaw_rate_rad_s: float | None = None
-
-    def __post_init__(self) -> None:
-        for name in self.__dataclass_fields__:
-            _check_finite(name, getattr(self, name))
-
-    @classmethod
-    def position(cls, north_m: float, east_m: float, down_m: float,
-                 yaw_rad: float | None = None) -> "ControlTarget":
-        return cls(north_m=north_m, east_m=east_m, down_m=down_m, yaw_rad=yaw_rad)
-
-    @classmethod
-    def velocity(cls, v_north_m_s: float, v_east_m_s: float, v_down_m_s: float,
-                 yaw_rad: float | None = None) -> "ControlTarget":
-        return cls(v_north_m_s=v_north_m_s, v_east_m_s=v_east_m_s, v_down_m_s=v_down_m_s,
-                   yaw_rad=yaw_rad)
-
-    @classmethod
-    def hold(cls, state: QuadState) -> "ControlTarget":
-        """Stay where the vehicle is now, facing where it faces."""
-        return cls(north_m=state.north_m, east_m=state.east_m, down_m=state.down_m,
-                   yaw_rad=state.yaw_rad)
-
-    @property
-    def position_ned(self) -> tuple[float | None, float | None, float | None]:
-        return (self.north_m, self.east_m, self.down_m)
-
-    @property
-    def velocity_ned(self) -> tuple[float | None, float | None, float | None]:
-        return (self.v_north_m_s, self.v_east_m_s, self.v_down_m_s)
-
-    @property
-    def acceleration_ned(self) -> tuple[float | None, float | None, float | None]:
-        return (self.a_north_m_s2, self.a_east_m_s2, self.a_down_m_s2)
-
-
-@dataclass(frozen=True)
-class ControllerParams:
-    """Gains and limits. PX4 parameter names (and their defaults) in comments.
-
-    Limits as in PX4-Autopilot src/modules/mc_pos_control/
-    multicopter_position_control_limits_params.yaml (MPC_XY_VEL_MAX 12,
-    MPC_Z_VEL_MAX_UP 3, MPC_Z_VEL_MAX_DN 1.5, MPC_TILTMAX_AIR 45, MPC_THR_MIN 0.12).
-    """
-    pos_p_xy: float = 0.95                 # MPC_XY_P
-    pos_p_z: float = 1.0                   # MPC_Z_P
-    vel_p_xy: float = 2.5                  # MPC_XY_VEL_P_ACC (PX4 default 1.8; stiffer here
-                                           # because OFFBOARD steps reach the cascade raw)
-    vel_i_xy: float = 0.4                  # MPC_XY_VEL_I_ACC
-    vel_d_xy: float = 0.2                  # MPC_XY_VEL_D_ACC
-    vel_p_z: float = 4.0                   # MPC_Z_VEL_P_ACC
-    vel_i_z: float = 2.0                   # MPC_Z_VEL_I_ACC
-    vel_d_z: float = 0.0                   # MPC_Z_VEL_D_ACC
-    vel_max_xy_m_s: float = 12.0           # MPC_XY_VEL_MAX
-    vel_max_up_m_s: float = 3.0            # MPC_Z_VEL_MAX_UP
-    vel_max_down_m_s: float = 1.5          # MPC_Z_VEL_MAX_DN
-    acc_max_xy_m_s2: float = 5.0           # MPC_ACC_HOR_MAX
-    acc_max_up_m_s2: float = 4.0           # MPC_ACC_UP_MAX
-    acc_max_down_m_s2: float = 3.0         # MPC_ACC_DOWN_MAX
-    brake_fraction: float = 0.5            # share of the acceleration limit planned for braking
-    position_derivative_ff: bool = False   # feed d(vel_sp)/dt forward (not in PX4)
-    tilt_max_rad: float = math.radians(45.0)   # MPC_TILTMAX_AIR
-    tilt_max_land_rad: float = math.radians(12.0)  # MPC_TILTMAX_LND, while on the ground
-    thrust_min: float = 0.12               # MPC_THR_MIN (fraction of max total thrust)
-    thrust_max: float = 1.0                # MPC_THR_MAX
-    att_p_roll: float = 6.5                # MC_ROLL_P
-    att_p_pitch: float = 6.5               # MC_PITCH_P
-    att_p_yaw: float = 2.8                 # MC_YAW_P
-    rate_max_rp_rad_s: float = math.radians(220.0)   # MC_ROLLRATE_MAX / MC_PITCHRATE_MAX
-    rate_max_yaw_rad_s: float = math.radians(200.0)  # MC_YAWRATE_MAX
-    rate_p_rp: float = 25.0                # (rad/s^2)/(rad/s); physical, not MC_ROLLRATE_P
-    rate_i_rp: float = 20.0
-    rate_d_rp: float = 0.02
-    rate_p_yaw: float = 10.0
-    rate_i_yaw: float = 5.0
-    rate_int_max_rad_s2: float = 10.0      # integrator authority limit (angular acceleration)
-    idle_throttle: float = 0.05            # per-motor thrust fraction while armed on the ground
-
-    def __post_init__(self) -> None:
-        for name in self.__dataclass_fields__:
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise InvalidInput(name, value, "must be a finite number >= 0")
-        for name in ("tilt_max_rad", "tilt_max_land_rad"):
-            if not 0 < getattr(self, name) < math.pi / 2:
-                raise InvalidInput(name, getattr(self, name), "must be in (0, pi/2)")
-        if not self.thrust_min < self.thrust_max <= 1.0:
-            raise InvalidInput("thrust_max", self.thrust_max, "need thrust_min < thrust_max <= 1")
 
 
 def _wrap_pi(angle: float) -> float:
@@ -209,7 +99,7 @@ class Controller:
         self._brake_xy = c.brake_fraction * c.acc_max_xy_m_s2
         self._brake_up = c.brake_fraction * c.acc_max_up_m_s2       # braking a descent
         self._brake_down = c.brake_fraction * c.acc_max_down_m_s2   # braking a climb
-        self._mixer = _mixer_constants(vehicle)
+        self._mixer = mixer_constants(vehicle)
         self._k = (c.pos_p_xy, c.pos_p_z, c.vel_p_xy, c.vel_i_xy, c.vel_d_xy, c.vel_p_z, c.vel_i_z,
                    c.vel_d_z, c.vel_max_xy_m_s, c.vel_max_up_m_s, c.vel_max_down_m_s,
                    c.acc_max_xy_m_s2, c.acc_max_up_m_s2, c.acc_max_down_m_s2, c.position_derivative_ff,
@@ -258,7 +148,13 @@ class Controller:
 
     def update(self, state: QuadState, target: ControlTarget,
                dt: float) -> tuple[float, float, float, float]:
-        """One control cycle of `dt` seconds -> rotor thrust commands (N)."""
+        """One control cycle of `dt` seconds -> rotor thrust commands (N).
+
+        Hot path: one function on locals, see tools/bench_physics.py. It runs
+        every physics step; its sections follow the cascade in order, and it
+        stays one function because method calls and attribute lookups were
+        half its cost (see the class docstring).
+        """
         if not dt > 0.0 or not math.isfinite(dt):
             raise InvalidInput("dt", dt, "must be a finite number > 0")
         (north, east, down, vn, ve, vd, roll, pitch, yaw, p, q, r, _, on_ground) = state
@@ -479,66 +375,9 @@ class Controller:
         tau_r = iz * alpha_r - (ix - iy) * p * q
 
         # -- mixer ----------------------------------------------------------------------
-        commands, rp_share, yaw_share = _allocate(self._mixer, thrust, tau_p, tau_q, tau_r)
+        commands, rp_share, yaw_share = allocate(self._mixer, thrust, tau_p, tau_q, tau_r)
         # Like PX4's allocator feeding saturation back to the rate controller: no
         # integrating into an axis the motors could not deliver.
         self._rp_saturated = rp_share < 0.999
         self._yaw_saturated = yaw_share < 0.999
         return commands
-
-
-def mix(vehicle: VehicleParams, thrust_n: float, tau_p: float, tau_q: float,
-        tau_r: float) -> tuple[float, float, float, float]:
-    """Quad-X allocation: total thrust (N) and body torques (N m) -> 4 rotor thrusts.
-
-    The inverse of sim.physics.dynamics.rotor_torques (rotors 1 FR, 2 RR, 3 RL, 4 FL).
-    When the motors cannot do it all, roll/pitch come first, then the
-    collective, then yaw (PX4's allocator also drops yaw first; no airmode):
-    the result is always in [0, motor_max_thrust_n].
-    """
-    return _allocate(_mixer_constants(vehicle), thrust_n, tau_p, tau_q, tau_r)[0]
-
-
-def _mixer_constants(vehicle: VehicleParams) -> tuple[float, float, float]:
-    """(motor_max_thrust_n, 1 / (4 * l / sqrt2), 4 * yaw_torque_per_thrust_m)."""
-    return (vehicle.motor_max_thrust_n, _SQRT2 / (4.0 * vehicle.arm_length_m),
-            4.0 * vehicle.yaw_torque_per_thrust_m)
-
-
-def _allocate(mixer: tuple[float, float, float], thrust_n: float, tau_p: float, tau_q: float,
-              tau_r: float):
-    """mix() plus the shares of roll/pitch and of yaw it could deliver (0..1)."""
-    f_max, k_arm, k_yaw4 = mixer
-    x = tau_p * k_arm
-    y = tau_q * k_arm
-    z = tau_r / k_yaw4
-    # Roll/pitch share per rotor (1 FR, 2 RR, 3 RL, 4 FL); yaw adds +z to 1, 3 and -z to 2, 4.
-    r1, r2, r3, r4 = -x + y, -x - y, x - y, x + y
-    lo, hi = min(r1, r2, r3, r4), max(r1, r2, r3, r4)
-    if hi - lo > f_max:
-        # Roll/pitch alone wider than the motors' range: scale it into range, no yaw.
-        k = f_max / (hi - lo)
-        return ((r1 - lo) * k, (r2 - lo) * k, (r3 - lo) * k, (r4 - lo) * k), k, 0.0
-    base = thrust_n / 4.0 if thrust_n > 0.0 else 0.0
-    if base + hi > f_max:
-        base = f_max - hi            # keep roll/pitch authority, give up collective
-    rp_k = 1.0
-    if base + lo < 0.0:
-        # Low collective: shrink roll/pitch rather than add thrust (no airmode).
-        rp_k = base / -lo if base > 0.0 else 0.0
-        r1, r2, r3, r4 = r1 * rp_k, r2 * rp_k, r3 * rp_k, r4 * rp_k
-    # Then as much yaw as fits around that collective.
-    yaw_k = 1.0
-    if z != 0.0:
-        if z > 0.0:     # rotors 1, 3 speed up, 2, 4 slow down
-            room = min(f_max - base - r1, f_max - base - r3, base + r2, base + r4)
-        else:
-            room = min(base + r1, base + r3, f_max - base - r2, f_max - base - r4)
-        if room < abs(z):
-            yaw_k = max(0.0, room / abs(z))
-    zz = yaw_k * z
-    f1, f2, f3, f4 = base + r1 + zz, base + r2 - zz, base + r3 + zz, base + r4 - zz
-    return ((f1 if 0.0 < f1 < f_max else (0.0 if f1 <= 0.0 else f_max)),
-            (f2 if 0.0 < f2 < f_max else (0.0 if f2 <= 0.0 else f_max)),
-            (f3 if 0.0 < f3 < f_max else (0.0 if f3 <= 0.0 else f_max)),
-            (f4 if 0.0 < f4 < f_max else (0.0 if f4 <= 0.0 else f_max))), rp_k, yaw_k

@@ -217,6 +217,11 @@ def step(state: QuadState, motor_commands, params: VehicleParams, dt: float,
     motor_commands: 4 thrusts in newtons (rotor order in the module docstring),
     clamped to [0, motor_max_thrust_n]. wind_ned: air velocity (m/s, NED).
     Raises InvalidInput for a non-positive dt or a non-finite command/wind.
+
+    Hot path: one function on locals, see tools/bench_physics.py. Its
+    sections (motors, torques, rates, translation, kinematics, ground)
+    follow the paper's equations in order, inline, because calls cost more
+    than the arithmetic here.
     """
     if not dt > 0.0 or not math.isfinite(dt):
         raise InvalidInput("dt", dt, "must be a finite number > 0")

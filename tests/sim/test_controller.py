@@ -6,7 +6,10 @@ import math
 import pytest
 
 from companion.core.errors import InvalidInput
-from sim.physics.controller import MOTORS_OFF, Controller, ControllerParams, ControlTarget, mix
+from sim.physics.control_target import ControlTarget
+from sim.physics.controller import Controller
+from sim.physics.controller_params import ControllerParams
+from sim.physics.mixer import MOTORS_OFF, mix
 from sim.physics.dynamics import QuadState, rotor_torques, step
 from sim.physics.vehicle import default_vehicle
 from sim.physics.wind import Wind

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from companion.core.errors import InvalidInput
-from sim.physics.controller import Controller, ControlTarget
+from sim.physics.control_target import ControlTarget
+from sim.physics.controller import Controller
 from sim.physics.dynamics import QuadState, rotor_torques, step
 from sim.physics.vehicle import default_vehicle
 

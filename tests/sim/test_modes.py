@@ -7,7 +7,7 @@ import math
 import pytest
 
 from sim.physics.dynamics import QuadState
-from sim.physics.controller import ControlTarget
+from sim.physics.control_target import ControlTarget
 from sim.autopilot.ardupilot import ArduCopterLogic
 from sim.autopilot.modes import ACCEPTED, FAILED, TEMPORARILY_REJECTED, Mode
 from sim.autopilot.px4 import Px4Logic
