@@ -30,7 +30,7 @@ Following a path
 * Altitude (research/wildlife-approach.md §6(b)2, 4): climbs and descents
   only when every animal is at least `standoff_m` away horizontally; inside
   any caution ring, never descend (the table's forbid_descent is true for
-  every seeded species, and the issue asks it for all). Otherwise the
+  every seeded species; the rule holds for all). Otherwise the
   altitude is held where it is. Vertical speed is limited by
   max_climb_m_s / max_descent_m_s.
 * Yaw: `along_track` (the velocity's heading) or `toward_animal` (the
@@ -153,53 +153,16 @@ class Guidance:
         dist_end = float(np.hypot(*(end - here)))
         at_end = dist_end <= self.acceptance_radius_m
 
-        speed, why = self.cruise_speed_m_s, "cruise"
-        if cfg.max_speed_m_s < speed:
-            speed, why = cfg.max_speed_m_s, "max_speed"
-        brake = math.sqrt(2.0 * cfg.max_accel_m_s2 * remaining)
-        if brake < speed:
-            speed, why = brake, "path_end"
-
+        speed, why = self._path_speed(remaining)
         carrot = _point_at(pts, cum, min(s0 + cfg.lookahead_m, total))
         direction = carrot - here
         norm = float(np.hypot(*direction))
         direction = direction / norm if norm > 1e-9 else np.zeros(2)
 
-        nearest = math.inf
-        in_caution_ring = False
-        ring_cap = math.inf     # a 3-D speed cap: the judge of protocol counts climbs too
-        inside_cap = math.inf   # the approach speed of the rings the vehicle is in
-        for z in zones:
-            an, ae = z.position_at(now)
-            to_animal = np.array([an - vehicle.north_m, ae - vehicle.east_m])
-            d = float(np.hypot(*to_animal))
-            nearest = min(nearest, d)
-            ring = z.caution_m + self.ring_buffer_m + self.sigma_scale * z.sigma_at(now)
-            in_caution_ring |= d < ring
-            # Be at the approach speed by the time the ring is reached.
-            approach = z.max_approach_speed_m_s * cfg.approach_speed_fraction
-            if d < ring:
-                inside_cap = min(inside_cap, approach)
-            cap = math.sqrt(approach ** 2 + 2.0 * cfg.max_accel_m_s2 * max(d - ring, 0.0))
-            ring_cap = min(ring_cap, cap)
-            if cap < speed:
-                speed, why = cap, "caution_ring"
-            if z.blocks and d > 1e-9:
-                closing = float(direction @ to_animal) / d        # cos of the angle to the animal
-                if closing > 0:
-                    room = max(d - z.keepout_m - self.sigma_scale * z.sigma_at(now), 0.0)
-                    limit = math.sqrt(2.0 * cfg.max_accel_m_s2 * room) / closing
-                    if limit < speed:
-                        speed, why = limit, "keep_out"
-        # A ring stays in force for ring_memory_s: a track the detector drops for a
-        # moment (dropout, LOST) must not let the vehicle speed up next to the animal.
-        if in_caution_ring:
-            self._ring = (now, inside_cap)
-        elif self._ring is not None and 0.0 <= now - self._ring[0] <= cfg.ring_memory_s:
-            in_caution_ring = True
-            ring_cap = min(ring_cap, self._ring[1])
-            if self._ring[1] < speed:
-                speed, why = self._ring[1], "caution_ring"
+        near = _zone_limits(zones, vehicle, direction, now, speed, why, cfg,
+                            self.ring_buffer_m, self.sigma_scale)
+        speed, why, in_caution_ring, ring_cap = self._remember_ring(near, now)
+        nearest = near.nearest_m
 
         if at_end and remaining <= self.acceptance_radius_m:
             speed = 0.0
@@ -219,6 +182,33 @@ class Guidance:
         reaches = bool(getattr(plan, "reaches_goal", True))
         return GuidanceOutput(self.clamp(setpoint), speed, why, remaining, at_end,
                               at_end and reaches, at_end and not reaches, held, nearest)
+
+    def _path_speed(self, remaining_m: float) -> tuple[float, str]:
+        """Cruise, within max_speed_m_s and the braking curve to the path's end."""
+        cfg = self.config
+        speed, why = self.cruise_speed_m_s, "cruise"
+        if cfg.max_speed_m_s < speed:
+            speed, why = cfg.max_speed_m_s, "max_speed"
+        brake = math.sqrt(2.0 * cfg.max_accel_m_s2 * remaining_m)
+        if brake < speed:
+            speed, why = brake, "path_end"
+        return speed, why
+
+    def _remember_ring(self, near: "_ZoneLimits", now: float) -> tuple[float, str, bool, float]:
+        """(speed, why, in_caution_ring, ring_cap) with the ring memory applied.
+
+        A ring stays in force for ring_memory_s: a track the detector drops for a
+        moment (dropout, LOST) must not let the vehicle speed up next to the animal."""
+        speed, why = near.speed_m_s, near.why
+        in_caution_ring, ring_cap = near.in_caution_ring, near.ring_cap_m_s
+        if in_caution_ring:
+            self._ring = (now, near.inside_cap_m_s)
+        elif self._ring is not None and 0.0 <= now - self._ring[0] <= self.config.ring_memory_s:
+            in_caution_ring = True
+            ring_cap = min(ring_cap, self._ring[1])
+            if self._ring[1] < speed:
+                speed, why = self._ring[1], "caution_ring"
+        return speed, why, in_caution_ring, ring_cap
 
     def hold(self, vehicle: VehicleState, now: float, *, point_ned: Sequence[float] | None = None) -> Setpoint:
         """Hold still: at `point_ned` (default the vehicle's position), zero
@@ -320,6 +310,52 @@ class Guidance:
         if math.hypot(*velocity) >= _MIN_YAW_SPEED_M_S:
             return math.atan2(float(velocity[1]), float(velocity[0]))
         return vehicle.yaw_rad
+
+
+@dataclass(frozen=True)
+class _ZoneLimits:
+    """What the animals' zones allow this tick (before the ring memory)."""
+    speed_m_s: float
+    why: str
+    nearest_m: float              # horizontal, to the nearest predicted animal (inf: none)
+    in_caution_ring: bool
+    ring_cap_m_s: float           # a 3-D speed cap: the judge of protocol counts climbs too
+    inside_cap_m_s: float         # the approach speed of the rings the vehicle is in
+
+
+def _zone_limits(zones: Sequence[AnimalZone], vehicle: VehicleState, direction: np.ndarray, now: float,
+                 speed: float, why: str, cfg: GuidanceConfig, ring_buffer_m: float,
+                 sigma_scale: float) -> _ZoneLimits:
+    """Cut `speed` for every zone: the braking curve to its caution ring's
+    approach speed, and the closing-speed limit toward its keep-out along
+    `direction` (a unit vector, or zero)."""
+    nearest = math.inf
+    in_caution_ring = False
+    ring_cap = math.inf
+    inside_cap = math.inf
+    for z in zones:
+        an, ae = z.position_at(now)
+        to_animal = np.array([an - vehicle.north_m, ae - vehicle.east_m])
+        d = float(np.hypot(*to_animal))
+        nearest = min(nearest, d)
+        ring = z.caution_m + ring_buffer_m + sigma_scale * z.sigma_at(now)
+        in_caution_ring |= d < ring
+        # Be at the approach speed by the time the ring is reached.
+        approach = z.max_approach_speed_m_s * cfg.approach_speed_fraction
+        if d < ring:
+            inside_cap = min(inside_cap, approach)
+        cap = math.sqrt(approach ** 2 + 2.0 * cfg.max_accel_m_s2 * max(d - ring, 0.0))
+        ring_cap = min(ring_cap, cap)
+        if cap < speed:
+            speed, why = cap, "caution_ring"
+        if z.blocks and d > 1e-9:
+            closing = float(direction @ to_animal) / d        # cos of the angle to the animal
+            if closing > 0:
+                room = max(d - z.keepout_m - sigma_scale * z.sigma_at(now), 0.0)
+                limit = math.sqrt(2.0 * cfg.max_accel_m_s2 * room) / closing
+                if limit < speed:
+                    speed, why = limit, "keep_out"
+    return _ZoneLimits(speed, why, nearest, in_caution_ring, ring_cap, inside_cap)
 
 
 def _check_vehicle(vehicle: VehicleState) -> None:
