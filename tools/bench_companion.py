@@ -1,4 +1,4 @@
-"""Benchmark the companion (issue 4, Performance).
+"""Benchmark the companion: latency, replan time and daemon memory.
 
     .venv/bin/python tools/bench_companion.py                # all three parts, ~1.5 min
     .venv/bin/python tools/bench_companion.py --skip-rss --seconds 60
@@ -162,39 +162,18 @@ def latency_bench(seconds: float, tracks: int, seed: int, clock=time.perf_counte
     animals = scene(tracks, seed)
     n, e, d = 0.0, 0.0, -ALTITUDE_M
     vn = ve = 0.0
-    # Bind and reach MISSION: the pilot has engaged OFFBOARD (arm_and_takeoff off).
-    t = 0.0
-    bridge.receive(traffic.heartbeat(False), T0 + t)
-    bridge.tick(T0 + t)
-    for k in range(40):
-        t = k / POSITION_HZ
-        bridge.receive(traffic.position(t, n, e, d, 0, 0), T0 + t)
-        bridge.tick(T0 + t)
-    bridge.receive(traffic.heartbeat(True), T0 + t)
-    bridge.tick(T0 + t)
-    assert node.phase is Phase.MISSION, node.phase
+    t = _reach_mission(bridge, node, traffic, n, e, d)
 
     start = t
     next_pos = next_scan = next_hb = t
-    setpoint_ms: list[float] = []
-    pass_ms: list[float] = []
-    replan_pass_ms: list[float] = []
-    plain_setpoint_ms: list[float] = []
-    scan_receive_ms: list[float] = []
-    plan_ms: list[float] = []
+    samples = _Samples()
     seen_plan = node.navigator.plan
     last_sp = node.last_setpoint
     while t - start < seconds:
         due = min(next_pos, next_scan, next_hb, t + IDLE_PASS_S)
         dt = due - t
         t = due
-        target = node.last_setpoint
-        if target is not None:      # the autopilot flies toward the setpoint at <= 5 m/s
-            dn, de = target.north_m - n, target.east_m - e
-            dist = math.hypot(dn, de)
-            step = min(dist, 5.0 * dt)
-            vn, ve = ((dn / dist * step / dt, de / dist * step / dt) if dist > 1e-9 and dt > 0 else (0.0, 0.0))
-            n, e = n + vn * dt, e + ve * dt
+        n, e, vn, ve = _fly_toward(node.last_setpoint, n, e, vn, ve, dt)
         for a in animals:
             a.north_m += a.v_north_m_s * dt
             a.east_m += a.v_east_m_s * dt
@@ -209,37 +188,83 @@ def latency_bench(seconds: float, tracks: int, seed: int, clock=time.perf_counte
             inbound += traffic.heartbeat(True)
             next_hb += 1.0
         plans_before = node.navigator.plans_made
-        c0 = clock()
-        if inbound:
-            bridge.receive(inbound, T0 + t)
-        c1 = clock()
-        sent = [c0]
-        # Telemetry in -> setpoint out: up to the last packet handed to the
-        # link; the replan after it (Node.replan_if_due) delays no setpoint.
-        bridge.tick(T0 + t, send=lambda _raw: sent.__setitem__(0, clock()))
-        elapsed_ms = 1e3 * (sent[0] - c0)
-        pass_ms.append(elapsed_ms)
+        elapsed_ms, receive_ms = _timed_pass(bridge, inbound, T0 + t, clock)
+        samples.pass_ms.append(elapsed_ms)
         if len(inbound) > 1000:
-            scan_receive_ms.append(1e3 * (c1 - c0))
+            samples.scan_receive_ms.append(receive_ms)
         if node.last_setpoint is not last_sp:
-            setpoint_ms.append(elapsed_ms)
+            samples.setpoint_ms.append(elapsed_ms)
             last_sp = node.last_setpoint
             if node.navigator.plans_made == plans_before:
-                plain_setpoint_ms.append(elapsed_ms)
+                samples.plain_setpoint_ms.append(elapsed_ms)
         if node.navigator.plans_made != plans_before:
-            replan_pass_ms.append(elapsed_ms)
+            samples.replan_pass_ms.append(elapsed_ms)
         plan = node.navigator.plan
         if plan is not seen_plan and plan is not None:
             seen_plan = plan
             if plan.timings_ms:
-                plan_ms.append(plan.timings_ms["total"])
+                samples.plan_ms.append(plan.timings_ms["total"])
     grid = seen_plan.grid if seen_plan is not None else None
-    return {"setpoint_ms": setpoint_ms, "pass_ms": pass_ms, "replan_pass_ms": replan_pass_ms,
-            "plain_setpoint_ms": plain_setpoint_ms, "scan_receive_ms": scan_receive_ms,
-            "plan_ms": plan_ms, "grid": None if grid is None else (grid.rows, grid.cols),
+    return {"setpoint_ms": samples.setpoint_ms, "pass_ms": samples.pass_ms,
+            "replan_pass_ms": samples.replan_pass_ms, "plain_setpoint_ms": samples.plain_setpoint_ms,
+            "scan_receive_ms": samples.scan_receive_ms, "plan_ms": samples.plan_ms,
+            "grid": None if grid is None else (grid.rows, grid.cols),
             "tracks": len(node.tracks), "phase": node.phase.value, "sim_s": t - start,
             "east_m": e, "plans": node.navigator.plans_made,
             "stages": _stage_stats(node)}
+
+
+@dataclasses.dataclass
+class _Samples:
+    """Latency samples (ms) of the loop passes, by kind."""
+    setpoint_ms: list[float] = dataclasses.field(default_factory=list)
+    pass_ms: list[float] = dataclasses.field(default_factory=list)
+    replan_pass_ms: list[float] = dataclasses.field(default_factory=list)
+    plain_setpoint_ms: list[float] = dataclasses.field(default_factory=list)
+    scan_receive_ms: list[float] = dataclasses.field(default_factory=list)
+    plan_ms: list[float] = dataclasses.field(default_factory=list)
+
+
+def _reach_mission(bridge: CompanionBridge, node: Node, traffic: Traffic, n: float, e: float,
+                   d: float) -> float:
+    """Bind and reach MISSION: the pilot has engaged OFFBOARD (arm_and_takeoff
+    off). Returns the time reached."""
+    t = 0.0
+    bridge.receive(traffic.heartbeat(False), T0 + t)
+    bridge.tick(T0 + t)
+    for k in range(40):
+        t = k / POSITION_HZ
+        bridge.receive(traffic.position(t, n, e, d, 0, 0), T0 + t)
+        bridge.tick(T0 + t)
+    bridge.receive(traffic.heartbeat(True), T0 + t)
+    bridge.tick(T0 + t)
+    assert node.phase is Phase.MISSION, node.phase
+    return t
+
+
+def _fly_toward(target, n: float, e: float, vn: float, ve: float,
+                dt: float) -> tuple[float, float, float, float]:
+    """(n, e, vn, ve) after `dt`: the autopilot flies toward the setpoint at <= 5 m/s."""
+    if target is None:
+        return n, e, vn, ve
+    dn, de = target.north_m - n, target.east_m - e
+    dist = math.hypot(dn, de)
+    step = min(dist, 5.0 * dt)
+    vn, ve = ((dn / dist * step / dt, de / dist * step / dt) if dist > 1e-9 and dt > 0 else (0.0, 0.0))
+    return n + vn * dt, e + ve * dt, vn, ve
+
+
+def _timed_pass(bridge: CompanionBridge, inbound: bytes, now: float, clock) -> tuple[float, float]:
+    """One loop pass: (ms from its start to the last packet sent, ms receiving)."""
+    c0 = clock()
+    if inbound:
+        bridge.receive(inbound, now)
+    c1 = clock()
+    sent = [c0]
+    # Telemetry in -> setpoint out: up to the last packet handed to the
+    # link; the replan after it (Node.replan_if_due) delays no setpoint.
+    bridge.tick(now, send=lambda _raw: sent.__setitem__(0, clock()))
+    return 1e3 * (sent[0] - c0), 1e3 * (c1 - c0)
 
 
 def _stage_stats(node: Node) -> str:
