@@ -24,7 +24,7 @@ from pathlib import Path
 
 from companion.replay.exposure import compute_exposure
 from companion.logs import read_trajectory
-from companion.cli.replay import load_overlay
+from companion.replay.overlay import load_overlay
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_LOG = ROOT.parent / "shared" / "data" / "logs" / "arducopter_quad_flight_dronekit.tlog"

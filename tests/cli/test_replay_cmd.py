@@ -11,8 +11,11 @@ from PIL import Image
 
 from companion.cli import main as cli
 from companion.mavlink import dialect
-from companion.cli.replay import (CommandTrace, CoreHooks, CoreReplay, ProgressBar, describe,
-                                   load_core_hooks, replay, to_report)
+from companion.cli.replay import ProgressBar
+from companion.replay.log_replay import replay_log
+from companion.replay.report import to_report
+from companion.replay.results import CommandTrace, CoreReplay
+from companion.replay.summary import describe
 from tests.shared_data import LOGS as SHARED_LOGS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -194,11 +197,11 @@ def companion_tlog(path: Path) -> Path:
     return path
 
 
-def test_our_own_tlog_without_the_node_replay_says_the_core_replay_is_not_available(tmp_path):
+def test_our_own_tlog_with_the_core_skipped_reports_the_track_only(tmp_path):
     log = companion_tlog(tmp_path / "own.tlog")
-    result = replay(log, hooks=CoreHooks())
+    result = replay_log(log, replay_own=None, commands_along=None)
     assert result.trajectory.stats.has_companion
-    assert result.core is None and "core replay is not available" in result.core_note
+    assert result.core is None and result.core_note == "" and result.core_error == ""
     assert len(result.trajectory) == 50
 
 
@@ -211,7 +214,7 @@ def test_our_own_tlog_goes_through_the_node_replay_when_it_exists(tmp_path):
         calls.append(log_path)
         return CoreReplay(recorded_setpoints=0, regenerated_setpoints=0, identical=True)
 
-    result = replay(log, hooks=CoreHooks(replay_own=replay_own))
+    result = replay_log(log, replay_own=replay_own)
     assert calls == [log]
     assert result.core.identical and result.core_note == ""
 
@@ -228,12 +231,8 @@ def test_other_peoples_logs_never_call_the_core_replay(tmp_path):
     def replay_own(*_args):
         raise AssertionError("not our log")
 
-    result = replay(log, hooks=CoreHooks(replay_own=replay_own))
+    result = replay_log(log, replay_own=replay_own)
     assert result.core is None and result.core_note == ""
-
-
-def test_missing_node_module_means_no_hooks():
-    assert load_core_hooks("companion.no_such_module_for_test") == CoreHooks()
 
 
 def test_the_companions_commands_are_judged_against_the_same_animals(tmp_path):
@@ -247,7 +246,7 @@ def test_the_companions_commands_are_judged_against_the_same_animals(tmp_path):
         return CommandTrace(trajectory.time_s, trajectory.north_m, trajectory.east_m + 80.0,
                             trajectory.down_m, note="80 m east")
 
-    result = replay(log, overlay_path=overlay, hooks=CoreHooks(commands_along=commands_along))
+    result = replay_log(log, overlay_path=overlay, replay_own=None, commands_along=commands_along)
     (flown,) = result.exposure.animals
     (ours,) = result.commands_exposure.animals
     assert flown.disturbed and not ours.disturbed
@@ -279,7 +278,7 @@ def test_a_failing_core_replay_is_reported_without_losing_the_track(tmp_path):
     def replay_own(*_args):
         raise IndexError("tuple index out of range")
 
-    result = replay(log, hooks=CoreHooks(replay_own=replay_own))
+    result = replay_log(log, replay_own=replay_own)
     assert result.core is None and "IndexError" in result.core_error
     assert len(result.trajectory) == 50
     assert "FAILED: core replay failed" in describe(result)

@@ -30,7 +30,8 @@ from companion.core.messages import AnimalObservation
 from companion.core.node import Node
 from companion.replay.rerun import commands_along, replay_own
 from companion.mavlink.recorder import TlogRecorder
-from companion.cli.replay import CommandTrace, CoreReplay, load_overlay
+from companion.replay.overlay import load_overlay
+from companion.replay.results import CommandTrace, CoreReplay
 from companion.logs.trajectory import Trajectory
 from companion.app.lockstep import LockstepResult, companion_config, companion_time, fly
 from sim.scenario import load_scenario
