@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Replay speed: trajectory extraction + disturbance check, in multiples of
-real time (issue 5 asks >= 200x on the 1377 s dronekit tlog, i.e. < 6.9 s).
+real time (target >= 200x on the 1377 s dronekit tlog, i.e. < 6.9 s).
 
 Each repeat reads the log from scratch (companion.logs.read_trajectory)
 and steps the overlay's animals along it (companion.replay.exposure), the work

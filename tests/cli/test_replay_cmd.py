@@ -178,7 +178,7 @@ def test_progress_is_off_when_stderr_is_not_a_terminal():
     assert stream.getvalue() == ""
 
 
-# ---- the companion core's plug-in point (issue 5 item 1) ------------------------------
+# ---- the companion core: called for our own tlogs, stand-ins injected here ------------
 
 def companion_tlog(path: Path) -> Path:
     """A few seconds of our own kind of recording: an autopilot (1/1, PX4 quad)
