@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Replay speed: trajectory extraction + disturbance check, in multiples of
-real time (issue 5 asks >= 200x on the 1377 s dronekit tlog, i.e. < 6.9 s).
+real time (target >= 200x on the 1377 s dronekit tlog, i.e. < 6.9 s).
 
 Each repeat reads the log from scratch (companion.logs.read_trajectory)
 and steps the overlay's animals along it (companion.replay.exposure), the work
@@ -24,7 +24,7 @@ from pathlib import Path
 
 from companion.replay.exposure import compute_exposure
 from companion.logs import read_trajectory
-from companion.cli.replay import load_overlay
+from companion.replay.overlay import load_overlay
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_LOG = ROOT.parent / "shared" / "data" / "logs" / "arducopter_quad_flight_dronekit.tlog"
