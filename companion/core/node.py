@@ -9,46 +9,24 @@ companion.core.messages.AnimalObservation); values out are turned into MAVLink b
 companion.mavlink.bridge. No clock, no sockets: the daemon (wall clock),
 replay (the log's clock) and lockstep tests (the sim's clock) drive it alike.
 
-Phases of a flight:
-
-    WAIT_AUTOPILOT  no autopilot HEARTBEAT yet; only our own HEARTBEAT goes out
-    WAIT_POSITION   bound to an autopilot; asking for telemetry until
-                    LOCAL_POSITION_NED flows (ArduPilot sends it only once its
-                    EKF origin is set)
-    WAIT_PILOT      arm_and_takeoff is off: wait for the pilot to select
-                    OFFBOARD / GUIDED (on PX4 our setpoints already flow, so
-                    the switch is possible)
-    ARMING          arm_and_takeoff: engage the command mode and arm
-    TAKEOFF         climb to the take-off altitude above the launch point
-    MISSION         fly the survey, replanning around animals
-    HOLDING         the survey is done (final action `hold`): keep station at
-                    the last waypoint, still escaping any animal that comes
-    FINISHING       the survey is done (`land`, or `rtl` after flying home
-                    around the animals): keep station until no animal is
-                    within the descent stand-off, then ask for LAND
-    DONE            LAND is in; we no longer command
-    STOPPED         the pilot (or an autopilot failsafe) took another mode:
-                    we stop commanding at once, say so, and never take over
-                    again by ourselves (so too after a disarm, an arming or
-                    take-off timeout, or shutdown: companion.core.safety words
-                    every stop)
+Phases of a flight: companion.core.phase.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import enum
 import logging
 import math
-from collections import deque
 
 from companion.core.config import CompanionConfig
+from companion.core.detector_clock import DetectorClocks
 from companion.core.flavor import Flavor, flavor_for
 from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
 from companion.core.telemetry import (Attitude, CommandAck, GlobalOrigin, Heartbeat, HomePosition,
                                       LocalPosition, StatusText)
 from companion.core.mission import Goal, MissionProgress, resolve_goals
 from companion.core.navigator import Navigator
+from companion.core.phase import COMMANDING, Phase
 from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
 from companion.core.tracks import Rejected as TrackRejected, TrackTable
@@ -65,24 +43,6 @@ STREAM_REQUEST_S = 2.0      # re-ask for telemetry until it flows
 ARM_TIMEOUT_S = 60.0        # give up arming (real PX4/ArduPilot may need ~40 s after boot)
 TAKEOFF_TIMEOUT_S = 120.0   # give up a take-off that does not reach its altitude
 CLIMB_SEEN_M = 1.0          # NAV_TAKEOFF took once the vehicle is this far up
-CLOCK_WINDOW_S = 10.0       # sliding minimum for detector clock offsets
-CLOCK_TRUST_S = 5.0         # a sender this close to our clock is synchronised (NTP/GPS)
-
-
-class Phase(enum.Enum):
-    WAIT_AUTOPILOT = "wait_autopilot"
-    WAIT_POSITION = "wait_position"
-    WAIT_PILOT = "wait_pilot"
-    ARMING = "arming"
-    TAKEOFF = "takeoff"
-    MISSION = "mission"
-    HOLDING = "holding"
-    FINISHING = "finishing"
-    DONE = "done"
-    STOPPED = "stopped"
-
-
-_COMMANDING = {Phase.TAKEOFF, Phase.MISSION, Phase.HOLDING, Phase.FINISHING}
 
 
 class Node:
@@ -112,7 +72,7 @@ class Node:
         self._launch_ned: tuple[float, float, float] | None = None
         self._takeoff_since_s = -math.inf
         self._engaged = False
-        self._clock_offsets: dict[int, deque] = {}
+        self._detector_clocks = DetectorClocks()
         self.last_setpoint: Setpoint | None = None
         self._plan_for = None           # the goal to plan for after this tick's output
 
@@ -174,16 +134,16 @@ class Node:
         if in_mode and self.phase in (Phase.WAIT_PILOT, Phase.ARMING):
             self._engaged = True
         ours = self.phase is Phase.FINISHING and self.flavor.in_final_mode(hb, "land")
-        if self._engaged and not in_mode and not ours and self.phase in _COMMANDING | {Phase.ARMING}:
+        if self._engaged and not in_mode and not ours and self.phase in COMMANDING | {Phase.ARMING}:
             self._stop(now, Reason.PILOT_MODE_CHANGE, mode=self.flavor.mode_name(hb))
-        elif previous is not None and previous.armed and not hb.armed and self.phase in _COMMANDING:
+        elif previous is not None and previous.armed and not hb.armed and self.phase in COMMANDING:
             self._stop(now, Reason.VEHICLE_DISARMED)
 
     def _handle_track(self, obs: AnimalObservation, now: float, source: tuple[int, int]) -> None:
         if source[1] not in self.config.link.detector_component_ids:
             self._count("track_from_unknown_component")
             return
-        obs = dataclasses.replace(obs, time_s=self._map_clock(source[1], obs.time_s, now))
+        obs = dataclasses.replace(obs, time_s=self._detector_clocks.to_ours(source[1], obs.time_s, now))
         result = self.tracks.update(obs, now)
         if isinstance(result, TrackRejected):
             self._count(f"track_rejected_{result.reason}")
@@ -192,7 +152,7 @@ class Node:
     def tick(self, now: float) -> list:
         """Everything to send at `now`, in order."""
         if now >= self._next_heartbeat_s:
-            self._out.append(OwnHeartbeat(MAV_STATE_ACTIVE if self.phase in _COMMANDING else MAV_STATE_STANDBY))
+            self._out.append(OwnHeartbeat(MAV_STATE_ACTIVE if self.phase in COMMANDING else MAV_STATE_STANDBY))
             self._next_heartbeat_s = now + 1.0 / self.config.link.heartbeat_hz
         if self.phase is Phase.WAIT_POSITION:
             self._wait_position(now)
@@ -204,7 +164,7 @@ class Node:
             self._arming(now)
         elif self.phase is Phase.TAKEOFF:
             self._takeoff(now)
-        elif self.phase in _COMMANDING:
+        elif self.phase in COMMANDING:
             self._fly_mission(now)
         out, self._out = self._out, []
         return out
@@ -356,7 +316,7 @@ class Node:
         """The daemon is stopping: stop commanding, leave the vehicle holding
         (a PX4 without setpoints would take its offboard-loss failsafe, RTL,
         straight over the animals), and tell the operator."""
-        if self.phase in _COMMANDING:
+        if self.phase in COMMANDING:
             self._out.append(self.flavor.final("hold"))
         self._stop(now, Reason.SHUTTING_DOWN)
         out, self._out = self._out, []
@@ -416,22 +376,3 @@ class Node:
 
     def _mode_word(self) -> str:
         return "OFFBOARD" if self.flavor.name == "px4" else "GUIDED"
-
-    def _map_clock(self, component: int, sender_time_s: float, now: float) -> float:
-        """A track's time on our clock. ANIMAL_TRACK carries UNIX time, and a
-        detector whose clock agrees with ours (within CLOCK_TRUST_S) is taken
-        at its word, latency and all. Any other clock (a boot clock, a sped-up
-        SITL) is mapped by the smallest `now - sender_time` of the last few
-        seconds: the report with the least latency anchors the offset."""
-        if abs(now - sender_time_s) <= CLOCK_TRUST_S:
-            return sender_time_s
-        # Monotonic deque: offsets increase from the left, so the left end is
-        # the window's minimum.
-        window = self._clock_offsets.setdefault(component, deque())
-        offset = now - sender_time_s
-        while window and window[-1][1] >= offset:
-            window.pop()
-        window.append((now, offset))
-        while now - window[0][0] > CLOCK_WINDOW_S:
-            window.popleft()
-        return sender_time_s + window[0][1]
