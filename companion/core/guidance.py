@@ -58,6 +58,7 @@ from companion.core.config import CompanionConfig, GuidanceConfig
 from companion.core.errors import InvalidInput
 from companion.core.messages import Setpoint
 from companion.core.prediction import AnimalZone
+from companion.core.state import NedState
 
 # Below this horizontal speed the heading of the velocity is noise: keep the yaw.
 _MIN_YAW_SPEED_M_S = 0.3
@@ -66,22 +67,15 @@ _TURN_MEMORY_S = 0.5
 
 
 @dataclass(frozen=True)
-class VehicleState:
-    """Where the vehicle is (LOCAL_NED metres, m/s) at `time_s`."""
-    time_s: float
-    north_m: float
-    east_m: float
-    down_m: float
-    v_north_m_s: float = 0.0
-    v_east_m_s: float = 0.0
-    v_down_m_s: float = 0.0
+class VehicleState(NedState):
+    """The vehicle's NedState with its heading, when known."""
     yaw_rad: float | None = None
 
     @classmethod
-    def from_local_position(cls, lp: object, yaw_rad: float | None = None) -> "VehicleState":
-        """From anything with LOCAL_POSITION_NED's fields (companion.core.telemetry.LocalPosition)."""
-        return cls(lp.time_s, lp.north_m, lp.east_m, lp.down_m,  # type: ignore[attr-defined]
-                   lp.v_north_m_s, lp.v_east_m_s, lp.v_down_m_s, yaw_rad)  # type: ignore[attr-defined]
+    def from_local_position(cls, lp: NedState, yaw_rad: float | None = None) -> "VehicleState":
+        """From LOCAL_POSITION_NED's NedState and ATTITUDE's yaw."""
+        return cls(lp.time_s, lp.north_m, lp.east_m, lp.down_m,
+                   lp.v_north_m_s, lp.v_east_m_s, lp.v_down_m_s, yaw_rad)
 
 
 @dataclass(frozen=True)

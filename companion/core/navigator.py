@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from companion.core.config import CompanionConfig
 from companion.core.errors import InvalidInput, PlannerCrashed, PlanningError
 from companion.core.guidance import Guidance, VehicleState
-from companion.core.telemetry import LocalPosition
+from companion.core.state import NedState
 from companion.core.messages import Setpoint
 from companion.core.mission import Goal
 from companion.core.planner import Plan, Planner
@@ -52,7 +52,7 @@ class Navigator:
         self._decision: SafetyDecision | None = None
         self._announced: dict = {}
 
-    def replan_if_due(self, now: float, position: LocalPosition | None, yaw_rad: float | None,
+    def replan_if_due(self, now: float, position: NedState | None, yaw_rad: float | None,
                       tracks: TrackTable, goal: Goal) -> bool:
         """Plan again if it is time (replan_hz), the goal changed or the
         tracks changed materially. The node calls this after a setpoint has
@@ -61,7 +61,7 @@ class Navigator:
             return False
         return self._replan(now, VehicleState.from_local_position(position, yaw_rad), tracks, goal)
 
-    def step(self, now: float, position: LocalPosition | None, position_time_s: float | None,
+    def step(self, now: float, position: NedState | None, position_time_s: float | None,
              yaw_rad: float | None, last_setpoint: Setpoint | None) -> NavStep:
         """The setpoint for now from the current plan, as safety allows."""
         vehicle = None if position is None else VehicleState.from_local_position(position, yaw_rad)

@@ -23,13 +23,14 @@ from companion.core.detector_clock import DetectorClocks
 from companion.core.flavor import Flavor, flavor_for
 from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
 from companion.core.telemetry import (Attitude, CommandAck, GlobalOrigin, Heartbeat, HomePosition,
-                                      LocalPosition, StatusText)
+                                      StatusText)
+from companion.core.state import NedState
 from companion.core.mission import Goal, MissionProgress, resolve_goals
 from companion.core.navigator import Navigator
 from companion.core.phase import COMMANDING, Phase
 from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
-from companion.core.tracks import Rejected as TrackRejected, TrackTable
+from companion.core.tracks import TrackRejected, TrackTable
 
 log = logging.getLogger(__name__)
 
@@ -54,7 +55,7 @@ class Node:
         self.flavor: Flavor | None = None
         self.autopilot: tuple[int, int] | None = None
         self.heartbeat: Heartbeat | None = None
-        self.position: LocalPosition | None = None
+        self.position: NedState | None = None
         self.position_received_s = -math.inf
         self.yaw_rad: float | None = None
         self.origin = None
@@ -91,7 +92,7 @@ class Node:
             if not isinstance(value, StatusText):
                 self._count("ignored_not_from_autopilot")
             return
-        if isinstance(value, LocalPosition):
+        if isinstance(value, NedState):
             self.position = value
             self.position_received_s = now
         elif isinstance(value, Attitude):

@@ -130,18 +130,6 @@ class Heartbeat:
 
 
 @dataclass(frozen=True)
-class LocalPosition:
-    """LOCAL_POSITION_NED: metres and m/s about the EKF origin."""
-    time_s: float
-    north_m: float
-    east_m: float
-    down_m: float
-    v_north_m_s: float
-    v_east_m_s: float
-    v_down_m_s: float
-
-
-@dataclass(frozen=True)
 class GlobalPosition:
     """GLOBAL_POSITION_INT: WGS84 degrees, AMSL and relative-to-home altitude."""
     time_s: float

@@ -1,7 +1,7 @@
 """The table of animal tracks: validate, keep, expire, predict.
 
     table = TrackTable(config.tracks)
-    result = table.update(observation, now)     # Accepted | Rejected(reason)
+    result = table.update(observation, now)     # Accepted | TrackRejected(reason)
     table.expire(now)                           # forget tracks older than track_timeout_s
     animals = table.predict(now)                # PredictedAnimal per live track
     if table.material_change(now): ...replan...; table.mark_planned(now)
@@ -67,7 +67,7 @@ class Accepted:
 
 
 @dataclass(frozen=True)
-class Rejected:
+class TrackRejected:
     reason: str                 # one of REJECT_REASONS
     detail: str = ""
 
@@ -134,7 +134,7 @@ class TrackTable:
 
     # --- input -----------------------------------------------------------------
 
-    def update(self, obs: AnimalObservation, now: float) -> Accepted | Rejected:
+    def update(self, obs: AnimalObservation, now: float) -> Accepted | TrackRejected:
         """Validate one observation and fold it into the table."""
         reason = self._check(obs, now)
         if reason is not None:
@@ -271,12 +271,12 @@ class TrackTable:
             return f"moved {moved:.1f} m in {dt:.2f} s (allowed {allowed:.1f} m)"
         return None
 
-    def _reject(self, reason: str, detail: str, *, obs: AnimalObservation) -> Rejected:
+    def _reject(self, reason: str, detail: str, *, obs: AnimalObservation) -> TrackRejected:
         count = self._rejections.get(reason, 0) + 1
         self._rejections[reason] = count
         # First of a kind and then every power of ten: a flood must not drown the log.
         level = logging.WARNING if math.log10(count).is_integer() else logging.DEBUG
         log.log(level, "rejected track %r from component %r: %s (%s; %d so far)",
                 obs.track_id, obs.source_component, reason, detail, count)
-        return Rejected(reason, detail)
+        return TrackRejected(reason, detail)
 

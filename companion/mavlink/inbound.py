@@ -16,8 +16,9 @@ from companion.core.species import normalize_name
 from companion.core.telemetry import (
     MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4, MAV_MODE_FLAG_SAFETY_ARMED,
     Attitude, CommandAck, ExtendedSysState, GlobalOrigin, GlobalPosition, Heartbeat,
-    HomePosition, LandedState, LocalPosition, Rejected, StatusText, px4_modes,
+    HomePosition, LandedState, Rejected, StatusText, px4_modes,
 )
+from companion.core.state import NedState
 from companion.mavlink import dialect
 
 MAX_ANIMAL_SPEED_M_S = 40.0         # faster than any land animal (cheetah ~ 30 m/s)
@@ -99,7 +100,7 @@ def local_position_from(msg):
     values = (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz)
     if not all_finite(*values):
         return Rejected("non-finite LOCAL_POSITION_NED")
-    return LocalPosition(msg.time_boot_ms / 1000.0, *values)
+    return NedState(msg.time_boot_ms / 1000.0, *values)
 
 
 def global_position_from(msg) -> GlobalPosition:

@@ -105,7 +105,7 @@ from companion.core.errors import InvalidInput, LogError
 from companion.core.guidance import VehicleState
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
-from companion.core.telemetry import LocalPosition
+from companion.core.state import NedState
 from companion.core.messages import AnimalObservation
 from companion.core.mission import Goal
 from companion.core.navigator import Navigator
@@ -516,7 +516,7 @@ def commands_along(trajectory: Trajectory, animals: Sequence[AnimalSpec], specie
         tracks.expire(t)
         g = trajectory.at(min(t + lookahead_s, t_end))
         goal = Goal(float(g[0]), float(g[1]), float(g[2]), f"flown track +{lookahead_s:g} s")
-        position = LocalPosition(t, *(float(v) for v in here), *(float(v) for v in v_here))
+        position = NedState(t, *(float(v) for v in here), *(float(v) for v in v_here))
         navigator.replan_if_due(t, position, None, tracks, goal)
         step = navigator.step(t, position, t, None, last)
         sp = step.setpoint

@@ -11,8 +11,9 @@ from companion.configfiles.reader import load_species
 from companion.core.flavor import MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_DO_SET_MODE, MAV_CMD_NAV_TAKEOFF, \
     MAV_CMD_SET_MESSAGE_INTERVAL
 from companion.core.telemetry import (MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4, MAV_MODE_FLAG_SAFETY_ARMED,
-                                      CopterMode, Heartbeat, LocalPosition, Px4AutoSubMode, Px4MainMode,
+                                      CopterMode, Heartbeat, Px4AutoSubMode, Px4MainMode,
                                       px4_custom_mode)
+from companion.core.state import NedState
 from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
 from companion.core.node import ARM_TIMEOUT_S, TAKEOFF_TIMEOUT_S, Node, Phase
 from companion.core.safety import Action, Reason, decision_for
@@ -38,7 +39,7 @@ def copter_heartbeat(mode=CopterMode.STABILIZE, armed=False):
 
 
 def position(t, north=0.0, east=0.0, down=0.0):
-    return LocalPosition(t, north, east, down, 0.0, 0.0, 0.0)
+    return NedState(t, north, east, down, 0.0, 0.0, 0.0)
 
 
 def run(node, hb, t0, t1, *, down=0.0, dt=0.02):

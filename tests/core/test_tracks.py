@@ -8,7 +8,7 @@ import pytest
 
 from companion.core.config import TracksConfig
 from companion.core.messages import AnimalObservation, PositionFrame
-from companion.core.tracks import REJECT_REASONS, Accepted, Rejected, TrackTable
+from companion.core.tracks import REJECT_REASONS, Accepted, TrackRejected, TrackTable
 
 
 def obs(t=0.0, track_id=1, north=100.0, east=50.0, **kw) -> AnimalObservation:
@@ -60,7 +60,7 @@ BAD = [
 @pytest.mark.parametrize("reason,fields", BAD, ids=[f"{r}-{sorted(f)[0]}" for r, f in BAD])
 def test_bad_observation_is_rejected_counted_and_never_used(table, reason, fields):
     result = table.update(obs(**fields), 0.0)
-    assert isinstance(result, Rejected) and result.reason == reason
+    assert isinstance(result, TrackRejected) and result.reason == reason
     assert result.reason in REJECT_REASONS
     assert table.rejections == {reason: 1}
     assert len(table) == 0 and table.predict(0.0) == ()
@@ -147,7 +147,7 @@ def test_zero_alert_radius_means_no_override(table):
 def test_an_absurd_alert_radius_override_is_rejected_not_planned_around(table):
     """One broken detector report must not block the whole map (or exhaust memory)."""
     result = table.update(obs(alert_radius_override_m=1e9), 0.0)
-    assert isinstance(result, Rejected) and result.reason == "bad_override"
+    assert isinstance(result, TrackRejected) and result.reason == "bad_override"
     assert len(table) == 0 and table.rejections == {"bad_override": 1}
 
 
