@@ -1,4 +1,4 @@
-"""Benchmark: stamp 200 disk animals on a 2048² grid (issue 2 target: <= 10 ms).
+"""Benchmark: stamp 200 disk animals on a 2048² grid (target: <= 10 ms).
 
     .venv/bin/python tools/bench_inflation.py [--size 2048] [--animals 200] [--runs 30]
 

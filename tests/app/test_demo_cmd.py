@@ -195,7 +195,7 @@ def test_summary_table_shows_outcome_and_one_row_per_animal():
 
 
 def test_the_default_demo_flies_two_processes_over_udp():
-    """issue 4: `companion demo` starts the SITL and the companion as two
+    """`companion demo` starts the SITL and the companion as two
     processes over UDP loopback; --lockstep is the one-process option."""
     from companion.cli.main import build_parser
     args = build_parser().parse_args(["demo"])
