@@ -59,13 +59,14 @@ import time
 from pathlib import Path
 
 from companion.core.config import config_from_mapping
+from companion.configfiles.loader import load_config
+from companion.configfiles.paths import default_config_path
 from companion.configfiles.reader import load_yaml
 from companion.runtime.daemon import Daemon
 from companion.reports.demo_report import (build_report, draw_map, flown_config_path, replay_command, summary_table,
                                    write_flown_config, write_report)
 from companion.core.errors import ConfigError, InvalidInput
 from companion.reports.flight_monitor import FlightMonitor
-from companion.cli.run import DEFAULT_CONFIG, load
 
 log = logging.getLogger(__name__)
 
@@ -82,7 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", type=Path, default=DEFAULT_SCENARIO, help="SITL scenario YAML "
                         "(default configs/scenarios/default.yaml); its mission is flown")
     parser.add_argument("--flavor", choices=("px4", "ardupilot"), help="autopilot flavor (default: the scenario's)")
-    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="companion config "
+    parser.add_argument("--config", type=Path, default=default_config_path(), help="companion config "
                         "(default configs/default.yaml); the scenario's mission replaces its mission")
     parser.add_argument("--report", type=Path, default=Path("out/demo_report.json"),
                         help="JSON report (default out/demo_report.json)")
@@ -117,7 +118,7 @@ def record_path(args: argparse.Namespace) -> Path | None:
 def run(args: argparse.Namespace) -> int:
     # Fail fast, naming file and key, whichever way it flies.
     scenario_info(args.scenario)
-    load(args.config)
+    load_config(args.config)
     record = record_path(args)
     if record is not None and record.suffix != ".tlog":
         raise InvalidInput("--record", str(record), "must name a .tlog file")
@@ -187,7 +188,8 @@ def run_udp(args: argparse.Namespace) -> int:
     if not (args.speed > 0 and args.speed <= 50):
         raise InvalidInput("--speed", args.speed, "must be in (0, 50] (both processes keep up to ~10-20x)")
     info = scenario_info(args.scenario)
-    base, species = load(args.config)
+    loaded = load_config(args.config)
+    base, species = loaded.config, loaded.species
     if not getattr(args, "verbose", 0):
         # The progress line carries phase and safety state; -v shows every log line.
         logging.getLogger("companion").setLevel(logging.ERROR)

@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from companion.core.config import load_config
+from companion.configfiles.loader import load_config
 from companion.configfiles.reader import load_species
 from companion.reports.demo_report import (build_report, draw_map, flown_config_path, replay_command, summary_table,
                                    write_flown_config, write_report)
@@ -62,8 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=args.log_level, stream=sys.stderr, format="%(levelname)s %(name)s: %(message)s")
     try:
         scenario = load_scenario(args.scenario)
-        config = load_config(args.config) if args.config else None
-        species = load_species(config.species_file if config else None)
+        loaded = load_config(args.config) if args.config else None
+        config = loaded.config if loaded else None
+        species = loaded.species if loaded else load_species()
     except CompanionError as err:
         print(f"companion.app.lockstep_demo: {err}", file=sys.stderr)
         return 2

@@ -148,13 +148,10 @@ def parse_overlay(data: Any, file: str, species: SpeciesTable) -> Overlay:
 
 
 def load_overlay(path: Path, species: SpeciesTable | None) -> tuple[Overlay, SpeciesTable]:
-    from companion.configfiles.reader import load_species, load_yaml
+    from companion.configfiles.reader import load_species, load_yaml, species_named_by
     data = load_yaml(path)
     if isinstance(data, Mapping) and data.get("species_file") is not None:
-        species_path = Path(str(data["species_file"]))
-        if not species_path.is_absolute():
-            species_path = path.parent / species_path
-        species = load_species(species_path)
+        species, _ = species_named_by(str(data["species_file"]), path)
     elif species is None:
         species = load_species()
     return parse_overlay(data, str(path), species), species
@@ -238,12 +235,9 @@ def replay(log_path: Path, *, overlay_path: Path | None = None, config_path: Pat
     config = None
     species = None
     if config_path is not None:
-        from companion.core.config import load_config
-        config = load_config(config_path)
-        if config.species_file and species_path is None:
-            species_path = Path(config.species_file)
-            if not species_path.is_absolute():
-                species_path = config_path.parent / species_path
+        from companion.configfiles.loader import load_config
+        loaded = load_config(config_path)
+        config, species = loaded.config, loaded.species
     if species_path is not None:
         from companion.configfiles.reader import load_species
         species = load_species(species_path)

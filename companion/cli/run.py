@@ -29,21 +29,19 @@ import logging
 import os
 from pathlib import Path
 
-from companion.core.config import CompanionConfig, load_config
-from companion.configfiles.reader import load_species
+from companion.configfiles.loader import load_config
+from companion.configfiles.paths import default_config_path
 from companion.runtime.daemon import Daemon
 from companion.core.errors import InvalidInput
-from companion.core.species import SpeciesTable
 
 log = logging.getLogger(__name__)
 
 HELP = "run the companion daemon against an autopilot (PX4 or ArduPilot) over MAVLink"
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "default.yaml"
 LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, metavar="FILE",
+    parser.add_argument("--config", type=Path, default=default_config_path(), metavar="FILE",
                         help="companion config YAML (default: the repository's configs/default.yaml)")
     parser.add_argument("--mavlink", metavar="CONN",
                         help="autopilot link, a pymavlink connection string such as udpin:0.0.0.0:14540, "
@@ -60,19 +58,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-level", choices=LEVELS, default="INFO", help="log threshold (default INFO)")
     parser.add_argument("--speed", type=float, default=1.0, metavar="K",
                         help="SITL testing only: run the companion's clock K x faster, matching `sim --speed K`")
-
-
-def load(config_path: Path) -> tuple[CompanionConfig, SpeciesTable]:
-    """The config and its species table; ConfigError names file and key.
-    A relative species_file (like link.signing_key_file) is relative to the
-    config file."""
-    config = load_config(config_path)
-    species_path = None
-    if config.species_file:
-        species_path = Path(config.species_file)
-        if not species_path.is_absolute():
-            species_path = Path(config_path).parent / species_path
-    return config, load_species(species_path)
 
 
 # sd-daemon(3) / syslog(3) priorities for logging levels.
@@ -112,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput("--duration", args.duration, "must be > 0 seconds")
     if not (args.speed > 0 and args.speed < 1000):
         raise InvalidInput("--speed", args.speed, "must be in (0, 1000)")
-    config, species = load(args.config)
+    loaded = load_config(args.config)
+    config, species = loaded.config, loaded.species
     log.info("config %s: mission of %d waypoints, %s at the end, %s", args.config,
              len(config.mission.waypoints), config.mission.final_action,
              "arming and taking off itself" if config.mission.arm_and_takeoff

@@ -1,8 +1,8 @@
 """Reading YAML files (the shell side of configuration).
 
-The pure modules (species, scenario validation) take parsed mappings; this
-module is the one place that opens a file and runs the YAML parser, turning
-every failure into a ConfigError that names the file.
+The pure modules (config, species, scenario validation) take parsed
+mappings; this module is the one place that opens a YAML file and runs the
+parser, turning every failure into a ConfigError that names the file.
 """
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ from typing import Any
 
 import yaml
 
+from companion.configfiles.paths import default_species_path, resolve_beside
 from companion.core.errors import ConfigError
-from companion.core.species import SpeciesTable, default_species_path
+from companion.core.species import SpeciesTable
 
 log = logging.getLogger(__name__)
 
@@ -38,8 +39,27 @@ def load_yaml(path: str | Path) -> Any:
 
 
 def load_species(path: str | Path | None = None) -> SpeciesTable:
-    """The species table from `path` (default: the repository's configs/species.yaml)."""
+    """The species table in `path` (None: the repository's configs/species.yaml);
+    a bad row is a ConfigError naming this file's path and the row's key."""
     path = Path(path) if path is not None else default_species_path()
-    table = SpeciesTable.from_mapping(load_yaml(path), file=path.name)
+    table = SpeciesTable.from_mapping(load_yaml(path), file=str(path))
     log.debug("loaded %d species rows from %s", len(table.names()), path)
     return table
+
+
+def species_named_by(ref: Any, named_by: str | Path, key: str = "species_file") -> tuple[SpeciesTable, Path]:
+    """The species table that the file `named_by` names under `key` (a config,
+    a scenario, an overlay), relative to `named_by`'s folder, and its
+    absolute path. A `ref` that is no path, or a table that cannot be read,
+    is a ConfigError naming `named_by` and `key` (the table's path in the
+    reason); a bad row names the table's file and the row's key."""
+    if not isinstance(ref, str) or not ref.strip():
+        raise ConfigError(str(named_by), key, f"must be a path, got {ref!r}")
+    path = resolve_beside(named_by, ref)
+    try:
+        data = load_yaml(path)
+    except ConfigError as exc:
+        raise ConfigError(str(named_by), key, f"{path}: {exc.why}") from None
+    table = SpeciesTable.from_mapping(data, file=str(path))
+    log.debug("loaded %d species rows from %s (named by %s)", len(table.names()), path, named_by)
+    return table, path

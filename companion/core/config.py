@@ -1,10 +1,11 @@
 """The companion's configuration: frozen dataclasses, validated once.
 
-`load_config(path)` reads a YAML file (an empty file is a valid config: every
-field has a default) and returns a `CompanionConfig`. Every problem is a
-`ConfigError(file, dotted.key, why)`: an unknown key (a typo), a wrong type, a
-value out of range. `config_from_mapping(data, file)` does the same for an
-already parsed mapping (tests, scenarios that embed a config).
+`config_from_mapping(data, file)` validates an already parsed mapping (None
+or empty is a valid config: every field has a default) into a
+`CompanionConfig`. Every problem is a `ConfigError(file, dotted.key, why)`: an
+unknown key (a typo), a wrong type, a value out of range. Reading the YAML
+file, the species table and the signing key, and resolving their relative
+paths, is companion.configfiles.loader's `load_config(path)`.
 
 Sections (units are in the names):
 
@@ -20,7 +21,8 @@ Sections (units are in the names):
 * ``recording`` where the .tlog goes.
 
 The dataclasses are plain values; the pure core (planner, guidance, safety,
-node) takes them as arguments and never reads files.
+node) takes them as arguments and never reads files, and neither does this
+module.
 
 MAVLink 2 signing (https://mavlink.io/en/guide/message_signing.html):
 ``link.signing_key_file`` names a file holding the 32-byte secret shared with
@@ -28,27 +30,22 @@ the autopilot (and detectors), either the raw 32 bytes or 64 hex characters;
 a relative path is relative to the config file. With a key, every packet the
 companion sends is signed with ``link.signing_link_id`` and unsigned packets
 are rejected (and counted) unless ``link.accept_unsigned`` is true; a packet
-signed with another key is always rejected. `load_config` reads the key once
-to fail at start (file and key named) and stores the resolved path;
-`read_signing_key(path)` returns the secret (the daemon calls it).
+signed with another key is always rejected. The key file is read by
+companion.configfiles (`load_config` once at start, to fail there with file
+and key named; `read_signing_key(path)` for the daemon).
 """
 
 from __future__ import annotations
 
 import collections.abc
 import dataclasses
-import logging
 import math
-import stat
 import types
 import typing
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Literal, Mapping
 
 from companion.core.errors import ConfigError, InvalidInput
-
-log = logging.getLogger(__name__)
 
 # MAVLink component ids (common.xml MAV_COMPONENT): MAV_COMP_ID_AUTOPILOT1 = 1,
 # MAV_COMP_ID_CAMERA = 100, MAV_COMP_ID_ONBOARD_COMPUTER = 191,
@@ -363,7 +360,9 @@ class RecordingConfig:
 
 @dataclass(frozen=True)
 class CompanionConfig:
-    species_file: str | None = None          # None: the repository's configs/species.yaml
+    # Relative to the config file (absolute once companion.configfiles.loader
+    # has read it); None: the repository's configs/species.yaml.
+    species_file: str | None = None
     link: LinkConfig = field(default_factory=LinkConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
@@ -389,61 +388,7 @@ class CompanionConfig:
         return self.mission.acceptance_radius_m or self.guidance.acceptance_radius_m
 
 
-# --- loading -----------------------------------------------------------------
-
-def load_config(path: str | Path) -> CompanionConfig:
-    """Read and validate a YAML config; ConfigError names the file and key.
-    A relative `link.signing_key_file` is resolved against the config file's
-    directory, and the key is read once so a bad one fails here."""
-    from companion.configfiles.reader import load_yaml   # the YAML reader is the shell's
-
-    path = Path(path)
-    config = config_from_mapping(load_yaml(path), file=str(path))
-    key_file = config.link.signing_key_file
-    if key_file is not None:
-        resolved = Path(key_file).expanduser()
-        if not resolved.is_absolute():
-            resolved = path.parent / resolved
-        read_signing_key(resolved, file=str(path))
-        config = dataclasses.replace(config, link=dataclasses.replace(config.link, signing_key_file=str(resolved)))
-    return config
-
-
-SIGNING_KEY_BYTES = 32      # MAVLink 2 secret key: 32 bytes (mavlink.io message_signing)
-SIGNING_KEY_KEY = "link.signing_key_file"
-
-
-def read_signing_key(path: str | Path, *, file: str = "<config>", key: str = SIGNING_KEY_KEY) -> bytes:
-    """The 32-byte MAVLink 2 signing secret in `path`: exactly 32 raw bytes,
-    or 64 hex characters (surrounding whitespace allowed). Every problem is a
-    ConfigError(file, key, why) whose why names the key file; the secret
-    itself never appears in a message."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-        mode = path.stat().st_mode
-    except FileNotFoundError:
-        raise ConfigError(file, key, f"{path}: no such file") from None
-    except OSError as exc:
-        raise ConfigError(file, key, f"{path}: cannot read: {exc.strerror or exc}") from None
-    if len(data) == SIGNING_KEY_BYTES:
-        secret = data
-    else:
-        text = data.strip()
-        try:
-            secret = bytes.fromhex(text.decode("ascii")) if len(text) == 2 * SIGNING_KEY_BYTES else b""
-        except (UnicodeDecodeError, ValueError):
-            secret = b""
-        if len(secret) != SIGNING_KEY_BYTES:
-            raise ConfigError(file, key, f"{path}: holds {len(data)} bytes; the signing key must be "
-                              f"{SIGNING_KEY_BYTES} raw bytes or {2 * SIGNING_KEY_BYTES} hex characters")
-    if not any(secret):
-        # PX4 and ArduPilot read an all-zero key as "signing disabled" (SETUP_SIGNING).
-        raise ConfigError(file, key, f"{path}: an all-zero key means 'signing disabled' to the autopilot")
-    if mode & (stat.S_IRWXG | stat.S_IRWXO):
-        log.warning("signing key %s is readable by other users (chmod 600 it)", path)
-    return secret
-
+# --- validation of a parsed mapping ------------------------------------------
 
 def config_from_mapping(data: Any, file: str = "<config>") -> CompanionConfig:
     """Validate a parsed config mapping (None = empty = all defaults)."""

@@ -14,8 +14,9 @@ kept apart:
   horizontal keep-out apply to a drone flying at this height? Overflight
   above the lid is allowed only where the species row says so (default: never).
 
-This module is pure: it takes an already parsed mapping (YAML reading lives in
-companion.configfiles.reader) and never touches files except to name the default path.
+This module is pure: it takes an already parsed mapping and never touches
+files (reading the table, and where the default one lives, is
+companion.configfiles.reader's job).
 """
 
 from __future__ import annotations
@@ -24,7 +25,6 @@ import logging
 import math
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Mapping
 
 from companion.core.errors import ConfigError, InvalidInput
@@ -39,11 +39,13 @@ DEFAULT_MIN_CONFIDENCE = 0.5
 UNKNOWN_ALERT_RADIUS_M = 150.0
 UNKNOWN_MIN_ALTITUDE_M = 120.0
 DEFAULT_APPROACH_SPEED_M_S = 2.0   # Hartmann et al. 2021, the only tested "good" value
+CAUTION_RING_FACTOR = 2.0          # DESIGN.md: the caution ring is 2x the keep-out radius
 
 
-def default_species_path() -> Path:
-    """The repository's species table, configs/species.yaml."""
-    return Path(__file__).resolve().parents[2] / "configs" / "species.yaml"
+def default_caution_radius_m(alert_radius_m: float, alert_distance_m: float = 0.0) -> float:
+    """The caution ring when a row gives none (research §6(a)): 2 x the alert
+    radius, or the species' alert distance when that is larger."""
+    return max(CAUTION_RING_FACTOR * alert_radius_m, float(alert_distance_m))
 
 
 def normalize_name(name: str) -> str:
@@ -64,7 +66,7 @@ class Species:
     max_approach_speed_m_s: float = DEFAULT_APPROACH_SPEED_M_S
     forbid_descent: bool = True
     overflight_allowed: bool = False
-    caution_radius_m: float | None = None     # None -> 2 × alert radius
+    caution_radius_m: float | None = None     # None -> default_caution_radius_m
     sphere: bool = False
     provenance: str = ""
     confidence: str = "low"
@@ -81,7 +83,7 @@ class Species:
         if self.confidence not in CONFIDENCES:
             raise InvalidInput("confidence", self.confidence, f"must be one of {CONFIDENCES}")
         if self.caution_radius_m is None:
-            object.__setattr__(self, "caution_radius_m", 2.0 * self.alert_radius_m)
+            object.__setattr__(self, "caution_radius_m", default_caution_radius_m(self.alert_radius_m))
         _check_length("caution_radius_m", self.caution_radius_m)
         if self.caution_radius_m < self.alert_radius_m:
             raise InvalidInput("caution_radius_m", self.caution_radius_m,
@@ -245,7 +247,7 @@ def _parse_row(name: str, row: Any, file: str) -> Species:
     radius = float(row["alert_radius_m"])
     caution = row.get("caution_radius_m")
     if caution is None:
-        caution = max(2.0 * radius, float(row.get("alert_distance_m", 0.0)))
+        caution = default_caution_radius_m(radius, row.get("alert_distance_m", 0.0))
     min_alt = row["min_altitude_m"]
     try:
         return Species(

@@ -58,8 +58,8 @@ replay_own(log_path, config, progress) -> CoreReplay
     is ticked only at the recorded ticks' times.
 
     Species: `species=` if given, else `config.species_file` (None = the
-    repository's configs/species.yaml; a relative path is taken from the
-    working directory, as companion.app.lockstep loads it). Times in `differences`
+    repository's configs/species.yaml; absolute once
+    companion.configfiles.loader has read the config). Times in `differences`
     and `details` are seconds since the log's first record.
 
 commands_along(trajectory, animals, species, config) -> CommandTrace

@@ -110,7 +110,7 @@ def flown_config_path(tlog: str | Path) -> Path:
 
 
 def config_mapping(config) -> dict:
-    """A CompanionConfig as the plain mapping companion.core.config.load_config
+    """A CompanionConfig as the plain mapping companion.configfiles.loader.load_config
     reads back to an equal config (None fields whose default is None are
     left out, so waypoints read as in a hand-written file)."""
     return _plain(config)
@@ -134,10 +134,8 @@ def _plain(value: Any) -> Any:
 
 def write_flown_config(config, path: str | Path, *, tlog: str | Path, scenario: str | Path) -> Path:
     """Write the config a demo flight was flown with, for `companion replay`.
-    A relative species_file is made absolute (the flight read it from the
-    working directory; the replay may run elsewhere)."""
-    if config.species_file and not Path(config.species_file).is_absolute():
-        config = dataclasses.replace(config, species_file=str(Path(config.species_file).resolve()))
+    Its paths are the absolute ones companion.configfiles.loader resolved, so
+    the file reads back the same from any folder."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     header = (f"# The companion config flown by the demo recorded in {tlog}\n"

@@ -47,7 +47,8 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from companion.core.config import CompanionConfig, read_signing_key
+from companion.configfiles.signing_key import read_signing_key
+from companion.core.config import CompanionConfig
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec, Signing
 from companion.mavlink.link import Link

@@ -244,15 +244,12 @@ def solve(scenario: Scenario, timer: Callable[[], float] | None = None) -> PlanR
 def load_scenario(path: str | Path, species: SpeciesTable | None = None) -> Scenario:
     """Read and validate a scenario file (the species table: `species_file`
     in the scenario, else `species`, else the repository's configs/species.yaml)."""
-    from companion.configfiles.reader import load_species, load_yaml  # the YAML shell
+    from companion.configfiles.reader import load_species, load_yaml, species_named_by  # the YAML shell
 
     path = Path(path)
     data = load_yaml(path)
     if isinstance(data, Mapping) and "species_file" in data:
-        ref = data["species_file"]
-        if not isinstance(ref, str):
-            raise ConfigError(path.name, "species_file", f"must be a path, got {ref!r}")
-        species = load_species(path.parent / ref)
+        species, _ = species_named_by(data["species_file"], path)
     elif species is None and isinstance(data, Mapping) and data.get("animals"):
         species = load_species()
     return parse_scenario(data, path.name, species)

@@ -7,7 +7,6 @@ with a resting koala 140 m off it, ~70 s of sim time, a few seconds of wall time
 Every demo records its packets to a tlog that `companion replay` re-runs
 through the companion's core with the flown config: identical setpoints."""
 
-import dataclasses
 import json
 import re
 import shlex
@@ -19,7 +18,8 @@ import yaml
 from PIL import Image
 
 from companion.cli.main import main
-from companion.core.config import CompanionConfig, MissionConfig, PlannerConfig, StaticZone, Waypoint, load_config
+from companion.configfiles.loader import load_config
+from companion.core.config import CompanionConfig, MissionConfig, PlannerConfig, StaticZone, Waypoint
 from companion.core.config import config_from_mapping
 from companion.reports.demo_report import MAP_MAX_PX, REQUIRED_KEYS, build_report, config_mapping, summary_table, write_flown_config
 from companion.replay.rerun import replay_own
@@ -127,13 +127,13 @@ def test_a_short_recorded_ardupilot_flight_replays_identically_with_the_flown_co
     code = main(["demo", "--lockstep", "--scenario", str(SHORT), "--flavor", "ardupilot", "--time-limit", "25",
                  "--record", str(tlog), "--report", str(tmp_path / "r.json"), "--png", str(tmp_path / "m.png")])
     assert code == 1                          # 25 s: still on the survey line
-    flown = load_config(tmp_path / "flights" / "short.config.yaml")
+    flown = load_config(tmp_path / "flights" / "short.config.yaml").config
     assert flown.mission.waypoints[-1] == Waypoint(north_m=0.0, east_m=150.0)   # the scenario's mission
     result = replay_own(tlog, flown)
     assert result.recorded_setpoints > 100
     assert result.identical and result.regenerated_setpoints == result.recorded_setpoints
     # The base config (another mission) does not reproduce the flight: the check can fail.
-    assert not replay_own(tlog, load_config(ROOT / "configs" / "default.yaml")).identical
+    assert not replay_own(tlog, load_config(ROOT / "configs" / "default.yaml").config).identical
 
 
 def test_replay_command_names_the_base_config_when_it_is_the_flown_one(tmp_path, capsys):
@@ -157,16 +157,15 @@ def test_no_record_writes_no_tlog(tmp_path):
 
 def test_flown_config_reads_back_equal_with_zones_and_geodetic_waypoints(tmp_path):
     config = CompanionConfig(
-        species_file="configs/species.yaml",
+        species_file=str(ROOT / "configs" / "species.yaml"),      # as companion.configfiles.loader leaves it
         planner=PlannerConfig(classic=True, static_zones=(
             StaticZone("pond", north_m=10.0, east_m=-20.5, radius_m=30.0),
             StaticZone("barn", north_min_m=0.0, north_max_m=5.0, east_min_m=1.0, east_max_m=2.0))),
         mission=MissionConfig(takeoff_alt_m=25.0, final_action="rtl", waypoints=(
             Waypoint(north_m=0.1, east_m=1 / 3), Waypoint(lat_deg=-35.0000001, lon_deg=138.6, altitude_m=30.0))))
     path = write_flown_config(config, tmp_path / "f.config.yaml", tlog="f.tlog", scenario="s.yaml")
-    back = load_config(path)
-    assert Path(back.species_file).is_absolute()       # the replay may run from another directory
-    assert back == dataclasses.replace(config, species_file=str(Path("configs/species.yaml").resolve()))
+    back = load_config(path).config
+    assert back == config
     assert "north_m" not in config_mapping(config)["mission"]["waypoints"][1]   # no null noise
     assert config_from_mapping(yaml.safe_load(yaml.safe_dump(config_mapping(config)))) == config
 

@@ -11,8 +11,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from companion.core.config import (MIN_SETPOINT_RATE_HZ, CompanionConfig, MissionConfig, Waypoint,
-                              config_from_mapping, load_config, read_signing_key)
+from companion.configfiles.loader import load_config
+from companion.configfiles.signing_key import read_signing_key
+from companion.core.config import MIN_SETPOINT_RATE_HZ, CompanionConfig, MissionConfig, Waypoint, config_from_mapping
 from companion.core.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -33,7 +34,7 @@ def error_for(tmp_path, text: str) -> ConfigError:
 
 
 def test_an_empty_file_is_the_default_config(tmp_path):
-    assert load_config(write(tmp_path, "")) == CompanionConfig()
+    assert load_config(write(tmp_path, "")).config == CompanionConfig()
 
 
 def test_defaults_the_issue_asks_for():
@@ -136,18 +137,18 @@ def test_shipped_default_config_lists_every_key_and_loads():
 
 
 def test_shipped_default_config_has_the_code_defaults_apart_from_its_mission_and_speed_caps():
-    shipped = load_config(DEFAULT)
+    shipped = load_config(DEFAULT).config
     assert replace(shipped, mission=MissionConfig(), tracks=CompanionConfig().tracks) == CompanionConfig()
 
 
 def test_shipped_mission_is_the_demo_scenario_survey():
     scenario = yaml.safe_load(SCENARIO.read_text())["mission"]
-    assert load_config(DEFAULT).mission == config_from_mapping({"mission": scenario}).mission
-    assert load_config(DEFAULT).mission.waypoints[:2] == (Waypoint(0.0, 100.0), Waypoint(0.0, 800.0))
+    assert load_config(DEFAULT).config.mission == config_from_mapping({"mission": scenario}).mission
+    assert load_config(DEFAULT).config.mission.waypoints[:2] == (Waypoint(0.0, 100.0), Waypoint(0.0, 800.0))
 
 
 def test_config_survives_pickling_and_deep_copies():
-    c = load_config(DEFAULT)
+    c = load_config(DEFAULT).config
     assert pickle.loads(pickle.dumps(c)) == c
     assert copy.deepcopy(c) == c
 
@@ -167,7 +168,7 @@ def test_signing_key_file_is_raw_32_bytes_or_64_hex_relative_to_the_config_file(
     (tmp_path / "keys").mkdir()
     (tmp_path / "keys" / "signing.key").write_bytes(content)
     monkeypatch.chdir(tmp_path / "keys")            # not the config's directory: must not matter
-    config = load_config(write(tmp_path, "link:\n  signing_key_file: keys/signing.key\n  signing_link_id: 7\n"))
+    config = load_config(write(tmp_path, "link:\n  signing_key_file: keys/signing.key\n  signing_link_id: 7\n")).config
     assert Path(config.link.signing_key_file) == tmp_path / "keys" / "signing.key"
     assert read_signing_key(config.link.signing_key_file) == SECRET
     assert config.link.signing_link_id == 7 and config.link.accept_unsigned is False

@@ -26,4 +26,4 @@ def test_species_file_errors_name_the_file_and_key(tmp_path):
                  "    provenance: x\n    confidence: low\n    colour: grey\n")
     with pytest.raises(ConfigError) as err:
         load_species(f)
-    assert (err.value.file, err.value.key) == ("sp.yaml", "species.koala.colour")
+    assert (err.value.file, err.value.key) == (str(f), "species.koala.colour")

@@ -7,7 +7,7 @@ import pytest
 
 from companion.configfiles.reader import load_species
 from companion.core.errors import ConfigError, InvalidInput
-from companion.core.species import Species, SpeciesTable, default_species_path
+from companion.core.species import Species, SpeciesTable
 
 
 def row(**overrides):
@@ -105,7 +105,6 @@ def test_table_without_unknown_row_still_falls_back_to_150_120():
 # --- the repository's table ---------------------------------------------------
 
 def test_repository_table_has_the_research_rows_with_provenance(table):
-    assert default_species_path().name == "species.yaml"
     for name in ("african_elephant", "geese", "adelie_penguin", "shorebirds", "eastern_curlew",
                  "humpback_hawaii", "whale_nsw_qld", "whale_sa_tas_wa", "whale_vic", "koala"):
         species = table.get(name)

@@ -18,7 +18,8 @@ import pytest
 from pymavlink import mavutil
 
 from companion.cli import main as cli
-from companion.core.config import CompanionConfig, MissionConfig, TracksConfig, Waypoint, load_config
+from companion.configfiles.loader import load_config
+from companion.core.config import CompanionConfig, MissionConfig, TracksConfig, Waypoint
 from companion.configfiles.reader import load_species
 from companion.core.errors import InvalidInput, LogError
 from companion.logs import read_trajectory
@@ -45,7 +46,7 @@ SETPOINT = "SET_POSITION_TARGET_LOCAL_NED"
 
 def flown_config() -> CompanionConfig:
     scenario = load_scenario(SCENARIO)
-    base = load_config(CONFIG)
+    base = load_config(CONFIG).config
     config = companion_config(scenario, base)
     assert config == base, "the test config must carry the scenario's mission (so the CLI replay can use it)"
     return config
@@ -62,7 +63,7 @@ class Flight:
 def flight(request, tmp_path_factory) -> Flight:
     """A short lockstep flight, recorded."""
     path = tmp_path_factory.mktemp(f"flight_{request.param}") / "f.tlog"
-    result = fly(load_scenario(SCENARIO), request.param, load_config(CONFIG), record_to=path,
+    result = fly(load_scenario(SCENARIO), request.param, load_config(CONFIG).config, record_to=path,
                  time_limit_s=FLIGHT_S)
     assert result.node.phase.value == "mission"     # flying the leg past the koala when the recording ends
     return Flight(request.param, path, result)
