@@ -51,7 +51,8 @@ from sim.physics.dynamics import QuadState
 from sim.judge import Judge
 from sim.autopilot.params import params_for
 from sim.report import ReportBuilder
-from sim.physics.vehicle import VehicleParams, default_vehicle
+from sim.physics.vehicle import VehicleParams
+from sim.vehicle_file import default_vehicle
 from sim.physics.wind import Wind
 
 log = logging.getLogger(__name__)

@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from sim.physics.controller import Controller, ControlTarget  # noqa: E402
 from sim.physics.dynamics import QuadState, step  # noqa: E402
-from sim.physics.vehicle import default_vehicle  # noqa: E402
+from sim.vehicle_file import default_vehicle  # noqa: E402
 from sim.physics.wind import Wind  # noqa: E402
 
 LEGS = [

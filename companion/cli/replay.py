@@ -47,7 +47,7 @@ import logging
 import math
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence, TextIO
 
@@ -57,6 +57,7 @@ from companion.animals.schema import animals_from_mapping
 from companion.animals.specs import AnimalSpec
 from companion.core.errors import CompanionError, InvalidInput
 from companion.replay.exposure import ExposureReport, compute_exposure
+from companion.replay.results import CommandTrace, CoreReplay
 from companion.logs import NoPosition, read_trajectory
 from companion.configfiles.mapping import MappingReader
 from companion.core.species import SpeciesTable
@@ -72,26 +73,7 @@ OVERLAY_KEYS = ("name", "description", "log", "seed", "dt_s", "species_file", "a
 
 
 # ---- the plug-in point for the companion node (issue 5 item 1) -----------------
-
-@dataclass(frozen=True)
-class CoreReplay:
-    """What `node_replay.replay_own` returns: our own tlog re-run through the core."""
-    recorded_setpoints: int
-    regenerated_setpoints: int
-    identical: bool
-    differences: tuple[str, ...] = ()          # "t=12.30 s: x 10.00 -> 12.00", first few
-    details: Mapping[str, Any] = field(default_factory=dict)   # JSON-able extras
-
-
-@dataclass(frozen=True)
-class CommandTrace:
-    """What `node_replay.commands_along` returns: setpoints along a flown track."""
-    time_s: np.ndarray
-    north_m: np.ndarray
-    east_m: np.ndarray
-    down_m: np.ndarray
-    note: str = ""
-
+# (what the plug-ins return, CoreReplay and CommandTrace: companion.replay.results)
 
 @dataclass(frozen=True)
 class CoreHooks:

@@ -110,7 +110,7 @@ from companion.core.messages import AnimalObservation
 from companion.core.mission import Goal
 from companion.core.navigator import Navigator
 from companion.core.node import Node
-from companion.cli.replay import CommandTrace, CoreReplay
+from companion.replay.results import CommandTrace, CoreReplay
 from companion.core.species import SpeciesTable
 from companion.mavlink.tlog import read_tlog
 from companion.core.tracks import TrackTable

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Callable, TextIO
 
 from companion.reports import render
-from companion.cli.plan import plan_canvas
+from companion.studies.plan_picture import plan_canvas
 from companion.studies.plan_scenario import PlanResult, Scenario, load_scenario, plan, solve
 
 log = logging.getLogger(__name__)

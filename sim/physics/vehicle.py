@@ -1,4 +1,4 @@
-"""Vehicle parameters: a frozen dataclass, and loading it from YAML.
+"""Vehicle parameters: a frozen dataclass, validated from a parsed mapping.
 
 API (used by sim.physics.dynamics, sim.physics.controller and the autopilot):
 
@@ -6,27 +6,21 @@ API (used by sim.physics.dynamics, sim.physics.controller and the autopilot):
   Derived: `hover_thrust_n` (= m*g, total), `hover_thrust_per_motor_n`,
   `max_total_thrust_n`, `thrust_to_weight`, `hover_throttle` (0..1, the
   normalised collective that hovers, like PX4's MPC_THR_HOVER).
-* `load_vehicle(path)` - a VehicleParams from a YAML file; every problem is a
-  `companion.core.errors.ConfigError` naming the file and the key.
-* `default_vehicle()` - configs/vehicles/quad_x500.yaml (a Holybro X500-like
-  2 kg quad, numbers from PX4's Gazebo x500 model; see the YAML).
+* `vehicle_from_mapping(data, file)` - a VehicleParams from parsed YAML; every
+  problem is a `companion.core.errors.ConfigError` naming the file and the key.
 
-This is the one sim module that reads files; dynamics and controller take a
-VehicleParams and never do I/O.
+Reading the YAML file (`load_vehicle`, `default_vehicle`) is sim.vehicle_file's
+job: sim.physics is pure, and dynamics and controller take a VehicleParams.
 """
 
 from __future__ import annotations
 
-import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from companion.configfiles.reader import load_yaml
 from companion.core.errors import ConfigError, InvalidInput
-
-log = logging.getLogger(__name__)
 
 STANDARD_GRAVITY_M_S2 = 9.80665  # PX4 CONSTANTS_ONE_G
 
@@ -99,23 +93,6 @@ _SCALARS = {  # YAML key -> VehicleParams field
 }
 _OPTIONAL = {"gravity_m_s2"}
 _INERTIA = {"xx": "ixx_kg_m2", "yy": "iyy_kg_m2", "zz": "izz_kg_m2"}
-
-
-def default_vehicle_path() -> Path:
-    return Path(__file__).resolve().parents[2] / "configs" / "vehicles" / "quad_x500.yaml"
-
-
-def default_vehicle() -> VehicleParams:
-    """The repository's X500-like quad."""
-    return load_vehicle(default_vehicle_path())
-
-
-def load_vehicle(path: str | Path) -> VehicleParams:
-    """Read and validate a vehicle YAML file (see configs/vehicles/quad_x500.yaml)."""
-    path = Path(path)
-    params = vehicle_from_mapping(load_yaml(path), file=str(path))
-    log.debug("loaded vehicle %s from %s", params.name, path)
-    return params
 
 
 def vehicle_from_mapping(data: Any, file: str = "<vehicle>") -> VehicleParams:

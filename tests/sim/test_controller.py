@@ -8,7 +8,7 @@ import pytest
 from companion.core.errors import InvalidInput
 from sim.physics.controller import MOTORS_OFF, Controller, ControllerParams, ControlTarget, mix
 from sim.physics.dynamics import QuadState, rotor_torques, step
-from sim.physics.vehicle import default_vehicle
+from sim.vehicle_file import default_vehicle
 from sim.physics.wind import Wind
 
 DT = 1.0 / 250.0

@@ -13,7 +13,7 @@ import pytest
 from companion.core.errors import InvalidInput
 from sim.physics.controller import Controller, ControlTarget
 from sim.physics.dynamics import QuadState, rotor_torques, step
-from sim.physics.vehicle import default_vehicle
+from sim.vehicle_file import default_vehicle
 
 DT = 1.0 / 250.0
 X500 = default_vehicle()

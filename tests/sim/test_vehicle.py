@@ -5,7 +5,7 @@ import dataclasses
 import pytest
 
 from companion.core.errors import ConfigError, InvalidInput
-from sim.physics.vehicle import default_vehicle, default_vehicle_path, load_vehicle
+from sim.vehicle_file import default_vehicle, default_vehicle_path, load_vehicle
 
 GOOD = """\
 name: test_quad
