@@ -1,5 +1,6 @@
 # `make demo` and `make test` are the README's quick start: each creates .venv
 # on first use and installs the project (and its test extras) into it.
+# `make test` checks the import contracts (pyproject.toml [tool.importlinter]) first.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -17,6 +18,7 @@ demo: $(STAMP)
 	$(PY) -m companion demo
 
 test: $(STAMP)
+	$(VENV)/bin/lint-imports --no-cache
 	$(PY) -m pytest -q -n 2
 
 bench: $(STAMP)

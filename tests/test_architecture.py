@@ -1,78 +1,93 @@
-"""The planning core stays pure: neither it nor anything it imports from this
-package touches I/O, the clock or pymavlink (DESIGN.md, 'Functional core,
-imperative shell'); and companion never imports sim."""
+"""The architecture holds (DESIGN.md, 'Functional core, imperative shell').
+
+Imports: the contracts in pyproject.toml ([tool.importlinter], what each
+package's docstring says it may import) are checked by import-linter, which
+sees function-level imports too. `make test` runs `lint-imports` first; this
+test runs the same check so a plain pytest run catches a broken contract.
+
+Calls: import-linter cannot see a call, so a small AST walk checks that the
+pure packages (companion.core, companion.animals) call no file, OS, clock or
+socket function: no open(), no pathlib file access, nothing of os / shutil /
+tempfile / io / glob, nothing of time or socket.
+"""
+
+from __future__ import annotations
 
 import ast
 from pathlib import Path
 
 import pytest
+from importlinter.cli import lint_imports
 
 ROOT = Path(__file__).resolve().parents[1]
-PURE_PACKAGES = ["core", "animals"]
-CORE = sorted(f"{pkg}/{path.stem}" for pkg in PURE_PACKAGES
-              for path in (ROOT / "companion" / pkg).glob("*.py") if path.stem != "__init__")
-CORE += ["configfiles/mapping", "logs/trajectory", "replay/exposure"]
-FORBIDDEN = {"pymavlink", "mavsdk", "socket", "asyncio", "yaml", "time", "threading",
-             "subprocess", "sim", "select", "signal"}
+PURE_PACKAGES = ("core", "animals")
+PURE_MODULES = sorted(path.relative_to(ROOT).as_posix() for pkg in PURE_PACKAGES
+                      for path in (ROOT / "companion" / pkg).glob("*.py"))
+
+IO_BUILTINS = {"open", "input"}
+# Anything called through these modules touches files, the OS, the clock or the network.
+IO_MODULES = {"os", "shutil", "tempfile", "io", "glob", "pathlib", "time", "socket", "subprocess",
+              "select", "selectors", "signal", "threading", "asyncio"}
+# pathlib.Path methods that touch the file system (a method of that name on
+# anything counts: the pure core has no business with such a name either).
+PATH_METHODS = {"open", "read_text", "write_text", "read_bytes", "write_bytes", "exists", "is_file", "is_dir",
+                "iterdir", "glob", "rglob", "stat", "lstat", "mkdir", "rmdir", "unlink", "touch", "rename",
+                "chmod", "resolve", "samefile", "expanduser", "home", "cwd", "symlink_to", "readlink",
+                "hardlink_to", "absolute"}
 
 
-def module_level(tree: ast.Module):
-    """Statements that run at import, not inside functions or classes: a
-    function that imports the YAML reader lazily is a shell entry point kept
-    beside its dataclasses (config.load_config), and does not make importers impure."""
-    todo = list(tree.body)
-    while todo:
-        node = todo.pop()
-        yield node
-        if isinstance(node, (ast.If, ast.Try, ast.With)):
-            todo += [n for n in ast.iter_child_nodes(node) if isinstance(n, ast.stmt)]
+def _root_name(node: ast.expr) -> str | None:
+    while isinstance(node, ast.Attribute):
+        node = node.value
+    return node.id if isinstance(node, ast.Name) else None
 
 
-def imports(path: Path) -> tuple[set[str], set[str]]:
-    """(top-level packages imported, companion modules imported as paths)."""
-    roots, ours = set(), set()
-    for node in module_level(ast.parse(path.read_text(), str(path))):
-        names = []
-        if isinstance(node, ast.Import):
-            names = [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
-        for name in names:
-            roots.add(name.split(".")[0])
-            if name.startswith("companion."):
-                ours.add(name.removeprefix("companion.").replace(".", "/"))
-    return roots, ours
-
-
-def module_file(name: str) -> Path | None:
-    for candidate in (ROOT / "companion" / f"{name}.py", ROOT / "companion" / name / "__init__.py"):
-        if candidate.exists():
-            return candidate
-    return None
-
-
-@pytest.mark.parametrize("module", CORE)
-def test_core_module_and_what_it_imports_touch_no_io_clock_or_mavlink(module):
-    seen, todo = set(), [module]
-    while todo:
-        name = todo.pop()
-        path = module_file(name)
-        if name in seen or path is None:
-            continue          # `from companion.x import y` where y is a name, not a module
-        seen.add(name)
-        roots, ours = imports(path)
-        assert not (roots & FORBIDDEN), f"companion/{name} (imported by {module}) imports {roots & FORBIDDEN}"
-        todo += ours
-    assert module in seen, f"companion/{module}.py is missing"
-
-
-def test_companion_never_imports_sim_but_for_the_app_and_its_shells():
-    for path in (ROOT / "companion").rglob("*.py"):
-        if path.parent.name in ("app", "cli"):
+def io_calls(source: str, filename: str = "<source>") -> list[str]:
+    """'line: call' for every call in `source` that does I/O or reads the clock."""
+    found = []
+    for node in ast.walk(ast.parse(source, filename)):
+        if not isinstance(node, ast.Call):
             continue
-        tree = ast.parse(path.read_text(), str(path))
-        anywhere = {alias.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import)
-                    for alias in node.names}
-        anywhere |= {node.module.split(".")[0] for node in ast.walk(tree)
-                     if isinstance(node, ast.ImportFrom) and node.module and node.level == 0}
-        assert "sim" not in anywhere, path
+        func = node.func
+        if isinstance(func, ast.Name) and func.id in IO_BUILTINS:
+            found.append((node.lineno, f"{func.id}()"))
+        elif isinstance(func, ast.Attribute):
+            if _root_name(func) in IO_MODULES:
+                found.append((node.lineno, f"{ast.unparse(func)}()"))
+            elif func.attr in PATH_METHODS:
+                found.append((node.lineno, f".{func.attr}()"))
+    return [f"{line}: {call}" for line, call in sorted(found)]
+
+
+def test_the_import_contracts_hold():
+    assert lint_imports(config_filename=str(ROOT / "pyproject.toml"), no_cache=True, no_logo=True) == 0, \
+        "an import breaks a contract of pyproject.toml [tool.importlinter] (see the report above)"
+
+
+@pytest.mark.parametrize("module", PURE_MODULES)
+def test_pure_module_calls_no_file_os_clock_or_socket_function(module):
+    path = ROOT / module
+    assert io_calls(path.read_text(encoding="utf-8"), str(path)) == []
+
+
+def test_the_call_check_sees_each_kind_of_io():
+    source = """
+def shell(path, now):
+    open(path)
+    path.read_text()
+    Path(path).exists()
+    os.path.join("a", "b")
+    os.listdir(".")
+    time.monotonic()
+    socket.socket()
+    shutil.copy(path, path)
+    return max(now, 0.0), "a.b".replace(".", "_"), dataclasses.replace(now)
+"""
+    assert [line.split(": ", 1)[1] for line in io_calls(source)] == [
+        "open()", ".read_text()", ".exists()", "os.path.join()", "os.listdir()", "time.monotonic()",
+        "socket.socket()", "shutil.copy()"]
+
+
+def test_the_pure_packages_are_all_checked():
+    assert "companion/core/node.py" in PURE_MODULES and "companion/core/config.py" in PURE_MODULES
+    assert any(m.startswith("companion/animals/") for m in PURE_MODULES)
