@@ -125,12 +125,9 @@ def _inputs(config_path: Path | None, species_path: Path | None,
     config = None
     species = None
     if config_path is not None:
-        from companion.core.config import load_config
-        config = load_config(config_path)
-        if config.species_file and species_path is None:
-            species_path = Path(config.species_file)
-            if not species_path.is_absolute():
-                species_path = config_path.parent / species_path
+        from companion.configfiles.loader import load_config
+        loaded = load_config(config_path)
+        config, species = loaded.config, loaded.species
     if species_path is not None:
         from companion.configfiles.reader import load_species
         species = load_species(species_path)

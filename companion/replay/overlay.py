@@ -66,13 +66,10 @@ def parse_overlay(data: Any, file: str, species: SpeciesTable) -> Overlay:
 def load_overlay(path: Path, species: SpeciesTable | None) -> tuple[Overlay, SpeciesTable]:
     """Read an overlay file and the species table it uses: its `species_file`,
     else `species`, else the repository's configs/species.yaml."""
-    from companion.configfiles.reader import load_species, load_yaml  # the YAML shell
+    from companion.configfiles.reader import load_species, load_yaml, species_named_by  # the YAML shell
     data = load_yaml(path)
     if isinstance(data, Mapping) and data.get("species_file") is not None:
-        species_path = Path(str(data["species_file"]))
-        if not species_path.is_absolute():
-            species_path = path.parent / species_path
-        species = load_species(species_path)
+        species, _ = species_named_by(str(data["species_file"]), path)
     elif species is None:
         species = load_species()
     return parse_overlay(data, str(path), species), species

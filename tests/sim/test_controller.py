@@ -11,7 +11,7 @@ from sim.physics.controller import Controller
 from sim.physics.controller_params import ControllerParams
 from sim.physics.mixer import MOTORS_OFF, mix
 from sim.physics.dynamics import QuadState, rotor_torques, step
-from sim.physics.vehicle import default_vehicle
+from sim.vehicle_file import default_vehicle
 from sim.physics.wind import Wind
 
 DT = 1.0 / 250.0
