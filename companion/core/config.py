@@ -129,12 +129,13 @@ class StaticZone:
     east_max_m: float | None = None
 
     def __post_init__(self) -> None:
-        box = (self.north_min_m, self.north_max_m, self.east_min_m, self.east_max_m)
+        box = north_min, north_max, east_min, east_max = (self.north_min_m, self.north_max_m,
+                                                          self.east_min_m, self.east_max_m)
         if any(v is not None for v in box):
-            if any(v is None for v in box):
+            if north_min is None or north_max is None or east_min is None or east_max is None:
                 raise InvalidInput("north_min_m", box, "a box needs all of north_min_m, north_max_m, "
                                    "east_min_m, east_max_m")
-            if not (self.north_min_m < self.north_max_m and self.east_min_m < self.east_max_m):
+            if not (north_min < north_max and east_min < east_max):
                 raise InvalidInput("north_min_m", box, "box minimum must be below its maximum")
         else:
             _positive("radius_m", self.radius_m)
@@ -314,7 +315,8 @@ class Waypoint:
         pair = (self.north_m, self.east_m) if local else (self.lat_deg, self.lon_deg)
         if any(v is None or not math.isfinite(v) for v in pair):
             raise InvalidInput("north_m" if local else "lat_deg", pair, "both coordinates, finite")
-        if geo and not (-90 <= self.lat_deg <= 90 and -180 <= self.lon_deg <= 180):
+        lat, lon = self.lat_deg, self.lon_deg       # both set exactly when `geo`, checked above
+        if lat is not None and lon is not None and not (-90 <= lat <= 90 and -180 <= lon <= 180):
             raise InvalidInput("lat_deg", pair, "latitude in [-90, 90], longitude in [-180, 180]")
         if self.altitude_m is not None:
             _positive("altitude_m", self.altitude_m)

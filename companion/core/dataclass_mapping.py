@@ -13,12 +13,17 @@ import dataclasses
 import math
 import types
 import typing
-from typing import Any, Literal, Mapping
+from typing import TYPE_CHECKING, Any, Literal, Mapping, TypeVar
 
 from companion.core.errors import ConfigError, InvalidInput
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
-def build_dataclass(cls: type, data: Any, file: str, prefix: str = "") -> Any:
+T = TypeVar("T", bound="DataclassInstance")
+
+
+def build_dataclass(cls: type[T], data: Any, file: str, prefix: str = "") -> T:
     """`cls(**data)` with every value converted to its field's type."""
     return _build(cls, data, file, prefix)
 
@@ -27,7 +32,7 @@ def _join(prefix: str, key: str) -> str:
     return f"{prefix}.{key}" if prefix else key
 
 
-def _build(cls: type, data: Any, file: str, prefix: str) -> Any:
+def _build(cls: type[T], data: Any, file: str, prefix: str) -> T:
     if not isinstance(data, Mapping):
         raise ConfigError(file, prefix, f"must be a mapping, got {_kind(data)}")
     hints = typing.get_type_hints(cls)
@@ -57,7 +62,7 @@ def _convert(hint: Any, value: Any, file: str, key: str) -> Any:
             return None
         (inner,) = [a for a in args if a is not type(None)]
         return _convert(inner, value, file, key)
-    if dataclasses.is_dataclass(hint):
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         return _build(hint, value, file, key)
     if origin is Literal:
         if value not in args:

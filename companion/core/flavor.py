@@ -95,9 +95,11 @@ class Px4(Flavor):
 
     def mode_name(self, hb: Heartbeat) -> str:
         main, sub = hb.px4_main_mode, hb.px4_sub_mode
-        if main == Px4MainMode.AUTO and sub in Px4AutoSubMode._value2member_map_:
+        if main == Px4MainMode.AUTO and sub is not None and sub in Px4AutoSubMode._value2member_map_:
             return f"AUTO.{Px4AutoSubMode(sub).name}"
-        return Px4MainMode(main).name if main in Px4MainMode._value2member_map_ else f"main {main}"
+        if main is not None and main in Px4MainMode._value2member_map_:
+            return Px4MainMode(main).name
+        return f"main {main}"
 
     def engage(self) -> Command:
         return _set_mode(Px4MainMode.OFFBOARD, 0)
@@ -124,7 +126,9 @@ class ArduCopter(Flavor):
 
     def mode_name(self, hb: Heartbeat) -> str:
         mode = hb.copter_mode
-        return CopterMode(mode).name if mode in CopterMode._value2member_map_ else f"mode {mode}"
+        if mode is not None and mode in CopterMode._value2member_map_:
+            return CopterMode(mode).name
+        return f"mode {mode}"
 
     def engage(self) -> Command:
         return _set_mode(CopterMode.GUIDED)

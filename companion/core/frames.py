@@ -11,10 +11,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypeAlias, overload
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 EARTH_RADIUS_M = 6371000.0  # PX4 CONSTANTS_RADIUS_OF_EARTH
+
+# GeoOrigin's conversions take scalars or arrays: a scalar in gives a float out.
+Coordinate: TypeAlias = "float | NDArray[np.float64]"
+Coordinates: TypeAlias = "tuple[Coordinate, Coordinate, Coordinate]"
 
 
 def enu_to_ned(east: float, north: float, up: float) -> tuple[float, float, float]:
@@ -32,7 +38,14 @@ class GeoOrigin:
     lon_deg: float
     alt_m: float = 0.0
 
-    def to_ned(self, lat_deg, lon_deg, alt_m=None):
+    @overload
+    def to_ned(self, lat_deg: float, lon_deg: float,
+               alt_m: float | None = None) -> tuple[float, float, float]: ...
+    @overload
+    def to_ned(self, lat_deg: ArrayLike, lon_deg: ArrayLike,
+               alt_m: ArrayLike | None = None) -> Coordinates: ...
+
+    def to_ned(self, lat_deg: ArrayLike, lon_deg: ArrayLike, alt_m: ArrayLike | None = None) -> Coordinates:
         """Geodetic -> (north, east, down) metres. Works on scalars and arrays."""
         lat0, lon0 = math.radians(self.lat_deg), math.radians(self.lon_deg)
         lat, lon = np.radians(lat_deg), np.radians(lon_deg)
@@ -48,7 +61,13 @@ class GeoOrigin:
         down = 0.0 if alt_m is None else self.alt_m - np.asarray(alt_m, dtype=float)
         return _scalar(north), _scalar(east), _scalar(down)
 
-    def to_geodetic(self, north_m, east_m, down_m=0.0):
+    @overload
+    def to_geodetic(self, north_m: float, east_m: float,
+                    down_m: float = 0.0) -> tuple[float, float, float]: ...
+    @overload
+    def to_geodetic(self, north_m: ArrayLike, east_m: ArrayLike, down_m: ArrayLike = 0.0) -> Coordinates: ...
+
+    def to_geodetic(self, north_m: ArrayLike, east_m: ArrayLike, down_m: ArrayLike = 0.0) -> Coordinates:
         """(north, east, down) metres -> (lat_deg, lon_deg, alt_m)."""
         lat0, lon0 = math.radians(self.lat_deg), math.radians(self.lon_deg)
         x = np.asarray(north_m, dtype=float) / EARTH_RADIUS_M
@@ -65,6 +84,6 @@ class GeoOrigin:
         return _scalar(np.degrees(lat)), _scalar(np.degrees(lon)), _scalar(alt)
 
 
-def _scalar(value):
+def _scalar(value: ArrayLike) -> Coordinate:
     array = np.asarray(value)
     return float(array) if array.ndim == 0 else array

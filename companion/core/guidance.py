@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
@@ -59,6 +59,9 @@ from companion.core.errors import InvalidInput
 from companion.core.messages import Setpoint
 from companion.core.prediction import AnimalZone
 from companion.core.state import NedState
+
+if TYPE_CHECKING:   # the planner is guidance's input, not a dependency
+    from companion.core.planner import Plan
 
 # Below this horizontal speed the heading of the velocity is noise: keep the yaw.
 _MIN_YAW_SPEED_M_S = 0.3
@@ -129,14 +132,14 @@ class Guidance:
 
     # --- following ---------------------------------------------------------------
 
-    def follow(self, plan: object, vehicle: VehicleState, now: float,
+    def follow(self, plan: Plan, vehicle: VehicleState, now: float,
                zones: Sequence[AnimalZone] | None = None) -> GuidanceOutput:
-        """The setpoint that follows `plan` (a companion.core.planner.Plan) from
-        `vehicle`; `zones` default to the plan's own."""
+        """The setpoint that follows `plan` from `vehicle`; `zones` default
+        to the plan's own."""
         _check_vehicle(vehicle)
         cfg = self.config
-        zones = plan.zones if zones is None else zones  # type: ignore[attr-defined]
-        waypoints = np.asarray(plan.waypoints_ned, dtype=float)  # type: ignore[attr-defined]
+        zones = plan.zones if zones is None else zones
+        waypoints = np.asarray(plan.waypoints_ned, dtype=float)
         pts = waypoints[:, :2]
         here = np.array([vehicle.north_m, vehicle.east_m])
         cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T)))) if len(pts) > 1 else np.zeros(1)
@@ -374,11 +377,14 @@ def _project(pts: np.ndarray, cum: np.ndarray, p: np.ndarray) -> float:
 
 def _point_at(pts: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
     """The polyline's point at arc length s (clamped to its ends)."""
+    point: np.ndarray
     if len(pts) < 2 or s <= 0:
-        return pts[0].copy()
-    if s >= cum[-1]:
-        return pts[-1].copy()
-    k = int(np.searchsorted(cum, s, side="right")) - 1
-    seg = cum[k + 1] - cum[k]
-    t = (s - cum[k]) / seg if seg > 0 else 0.0
-    return pts[k] + t * (pts[k + 1] - pts[k])
+        point = pts[0].copy()
+    elif s >= cum[-1]:
+        point = pts[-1].copy()
+    else:
+        k = int(np.searchsorted(cum, s, side="right")) - 1
+        seg = cum[k + 1] - cum[k]
+        t = (s - cum[k]) / seg if seg > 0 else 0.0
+        point = pts[k] + t * (pts[k + 1] - pts[k])
+    return point

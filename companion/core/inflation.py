@@ -17,11 +17,14 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Sequence
+from typing import Any, Iterable, Sequence, TypeAlias, cast
 
 import numpy as np
 
 from companion.core.errors import InvalidInput
+
+Centers: TypeAlias = np.ndarray | Sequence[Sequence[int]]      # N (row, col) cells
+Radii: TypeAlias = np.ndarray | Sequence[int] | int            # one per centre, or one for all
 
 FOOTPRINTS = ("cross", "diamond", "disk")
 # ceil(radius / cell) must not gain a cell from float noise (3.0000000001 -> 3).
@@ -100,7 +103,7 @@ def inflate(blocked: np.ndarray, radius_cells: int, footprint: str = "disk") -> 
     return _dilate_dense(blocked, n, footprint)
 
 
-def stamp(shape: tuple[int, int], centers: np.ndarray | Sequence, radii_cells: np.ndarray | Sequence | int,
+def stamp(shape: tuple[int, int], centers: Centers, radii_cells: Radii,
           footprint: str = "disk", out: np.ndarray | None = None) -> np.ndarray:
     """Mark each centre (row, col) grown by its own radius (in cells) as blocked.
 
@@ -127,7 +130,7 @@ def stamp(shape: tuple[int, int], centers: np.ndarray | Sequence, radii_cells: n
     return out
 
 
-def cost_band(shape: tuple[int, int], centers: np.ndarray | Sequence, radii_cells: np.ndarray | Sequence | int,
+def cost_band(shape: tuple[int, int], centers: Centers, radii_cells: Radii,
               band_cells: float, weight: float) -> np.ndarray:
     """A float32 soft-cost layer around each animal: `weight` at (and inside) the
     hard radius, decaying exponentially to ~0 at radius + band, 0 beyond.
@@ -165,7 +168,7 @@ def cost_band(shape: tuple[int, int], centers: np.ndarray | Sequence, radii_cell
     return out
 
 
-def clearance_cells(cells: np.ndarray, centers: np.ndarray | Sequence) -> np.ndarray:
+def clearance_cells(cells: np.ndarray, centers: Centers) -> np.ndarray:
     """For each animal centre, the smallest Euclidean distance (in cells) from it
     to any cell of the path. Empty path -> +inf."""
     centers = _check_centers(centers).astype(float)
@@ -173,10 +176,11 @@ def clearance_cells(cells: np.ndarray, centers: np.ndarray | Sequence) -> np.nda
     if len(cells) == 0 or len(centers) == 0:
         return np.full(len(centers), math.inf)
     diff = cells[None, :, :] - centers[:, None, :]
-    return np.sqrt((diff ** 2).sum(axis=2)).min(axis=1)
+    nearest: np.ndarray = np.sqrt((diff ** 2).sum(axis=2)).min(axis=1)
+    return nearest
 
 
-def path_clearance(cells: np.ndarray, centers: np.ndarray | Sequence,
+def path_clearance(cells: np.ndarray, centers: Centers,
                    cell_m: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """(cells, metres): per animal centre, the achieved clearance of a cell path,
     measured between cell centres."""
@@ -194,7 +198,8 @@ def polyline_clearance(points: np.ndarray, centers: np.ndarray) -> np.ndarray:
     if len(points) == 0 or len(centers) == 0:
         return np.full(len(centers), math.inf)
     if len(points) == 1:
-        return np.sqrt(((centers - points[0]) ** 2).sum(axis=1))
+        to_point: np.ndarray = np.sqrt(((centers - points[0]) ** 2).sum(axis=1))
+        return to_point
     a, b = points[:-1], points[1:]                      # S segments
     ab = b - a
     length2 = (ab ** 2).sum(axis=1)
@@ -202,7 +207,8 @@ def polyline_clearance(points: np.ndarray, centers: np.ndarray) -> np.ndarray:
     t = np.where(length2 > 0, (ap * ab[None]).sum(axis=2) / np.where(length2 > 0, length2, 1), 0.0)
     t = np.clip(t, 0.0, 1.0)
     nearest = a[None] + t[:, :, None] * ab[None]
-    return np.sqrt(((centers[:, None, :] - nearest) ** 2).sum(axis=2)).min(axis=1)
+    to_polyline: np.ndarray = np.sqrt(((centers[:, None, :] - nearest) ** 2).sum(axis=2)).min(axis=1)
+    return to_polyline
 
 
 def _dilate_dense(blocked: np.ndarray, n: int, footprint: str) -> np.ndarray:
@@ -255,7 +261,7 @@ def _check_grid(blocked: object) -> np.ndarray:
 
 def _check_shape(shape: object) -> tuple[int, int]:
     try:
-        rows, cols = (int(v) for v in shape)  # type: ignore[union-attr]
+        rows, cols = (int(v) for v in cast(Iterable[Any], shape))   # any pair int() takes
     except (TypeError, ValueError):
         raise InvalidInput("shape", shape, "must be (rows, cols)") from None
     if rows <= 0 or cols <= 0:

@@ -9,6 +9,11 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from typing import TypeAlias
+
+from companion.core.state import NedState
+from companion.core.telemetry import (Attitude, CommandAck, ExtendedSysState, GlobalOrigin, GlobalPosition,
+                                      Heartbeat, HomePosition, StatusText)
 
 
 class PositionFrame(enum.IntEnum):
@@ -83,3 +88,11 @@ class OperatorText:
 class OwnHeartbeat:
     """The companion's own HEARTBEAT (MAV_TYPE_ONBOARD_CONTROLLER); MAV_STATE."""
     system_status: int
+
+
+# What the codec's translators (companion.mavlink.inbound) give the node.
+InboundValue: TypeAlias = (AnimalObservation | Heartbeat | NedState | GlobalPosition | Attitude
+                           | ExtendedSysState | GlobalOrigin | HomePosition | CommandAck | StatusText)
+
+# What the node (companion.core.node) gives the bridge to send.
+NodeOutput: TypeAlias = Setpoint | Command | OperatorText | OwnHeartbeat

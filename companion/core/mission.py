@@ -32,12 +32,14 @@ def resolve_goals(mission: MissionConfig, origin: GeoOrigin | None,
     goals = []
     for i, wp in enumerate(mission.waypoints):
         altitude = wp.altitude_m if wp.altitude_m is not None else mission.takeoff_alt_m
-        if wp.is_local:
+        # Waypoint.__post_init__ made sure exactly one pair, north/east or lat/lon, is set.
+        if wp.north_m is not None and wp.east_m is not None:
             north, east = wp.north_m, wp.east_m
         else:
             if origin is None:
                 raise InvalidInput(f"mission.waypoints[{i}]", (wp.lat_deg, wp.lon_deg),
                                    "a lat/lon waypoint needs the EKF origin, which is not known yet")
+            assert wp.lat_deg is not None and wp.lon_deg is not None
             north, east, _ = origin.to_ned(wp.lat_deg, wp.lon_deg)
         goals.append(Goal(float(north), float(east), -float(altitude), f"waypoint {i + 1}"))
     if mission.final_action == "rtl" and home_ned is not None:

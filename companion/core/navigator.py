@@ -22,7 +22,8 @@ from companion.core.state import NedState
 from companion.core.messages import Setpoint
 from companion.core.mission import Goal
 from companion.core.planner import Plan, Planner
-from companion.core.safety import Action, PlanError, SafetyDecision, SafetyInputs, decide, should_announce
+from companion.core.safety import (Action, PlanError, Reason, SafetyDecision, SafetyInputs, decide,
+                                   should_announce)
 from companion.core.species import SpeciesTable
 from companion.core.tracks import TrackTable
 
@@ -50,7 +51,7 @@ class Navigator:
         self._last_attempt_s = -math.inf
         self._last_goal: Goal | None = None
         self._decision: SafetyDecision | None = None
-        self._announced: dict = {}
+        self._announced: dict[Reason, float] = {}     # when each reason was last told
 
     def replan_if_due(self, now: float, position: NedState | None, yaw_rad: float | None,
                       tracks: TrackTable, goal: Goal) -> bool:

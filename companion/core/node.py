@@ -21,12 +21,14 @@ import math
 from companion.core.config import CompanionConfig
 from companion.core.detector_clock import DetectorClocks
 from companion.core.flavor import Flavor, flavor_for
-from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
+from companion.core.frames import GeoOrigin
+from companion.core.messages import (AnimalObservation, Command, InboundValue, NodeOutput, OperatorText,
+                                     OwnHeartbeat, Setpoint)
 from companion.core.telemetry import (Attitude, CommandAck, GlobalOrigin, Heartbeat, HomePosition,
                                       StatusText)
 from companion.core.state import NedState
 from companion.core.mission import Goal, MissionProgress, resolve_goals
-from companion.core.navigator import Navigator
+from companion.core.navigator import Navigator, NavStep
 from companion.core.phase import COMMANDING, Phase
 from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
@@ -58,12 +60,12 @@ class Node:
         self.position: NedState | None = None
         self.position_received_s = -math.inf
         self.yaw_rad: float | None = None
-        self.origin = None
+        self.origin: GeoOrigin | None = None
         self.home_ned: tuple[float, float, float] | None = None
         self.mission: MissionProgress | None = None
         self.counters: dict[str, int] = {}
         self.events: list[tuple[float, str]] = []      # (time, what) for reports
-        self._out: list = []
+        self._out: list[NodeOutput] = []
         self._next_heartbeat_s = -math.inf
         self._next_setpoint_s = -math.inf
         self._next_stream_request_s = -math.inf
@@ -75,10 +77,10 @@ class Node:
         self._engaged = False
         self._detector_clocks = DetectorClocks()
         self.last_setpoint: Setpoint | None = None
-        self._plan_for = None           # the goal to plan for after this tick's output
+        self._plan_for: Goal | None = None      # the goal to plan for after this tick's output
 
     # ---- in --------------------------------------------------------------
-    def handle(self, value, now: float, source: tuple[int, int] = (0, 0)) -> None:
+    def handle(self, value: InboundValue | None, now: float, source: tuple[int, int] = (0, 0)) -> None:
         """Fold one translated message into the state. Never raises on a bad value."""
         if value is None:
             return
@@ -129,14 +131,15 @@ class Node:
         if source != self.autopilot:
             return
         previous, self.heartbeat = self.heartbeat, hb
+        flavor, _ = self._bound()
         if previous is not None and previous.custom_mode != hb.custom_mode:
-            log.info("autopilot mode: %s -> %s", self.flavor.mode_name(previous), self.flavor.mode_name(hb))
-        in_mode = self.flavor.in_command_mode(hb)
+            log.info("autopilot mode: %s -> %s", flavor.mode_name(previous), flavor.mode_name(hb))
+        in_mode = flavor.in_command_mode(hb)
         if in_mode and self.phase in (Phase.WAIT_PILOT, Phase.ARMING):
             self._engaged = True
-        ours = self.phase is Phase.FINISHING and self.flavor.in_final_mode(hb, "land")
+        ours = self.phase is Phase.FINISHING and flavor.in_final_mode(hb, "land")
         if self._engaged and not in_mode and not ours and self.phase in COMMANDING | {Phase.ARMING}:
-            self._stop(now, Reason.PILOT_MODE_CHANGE, mode=self.flavor.mode_name(hb))
+            self._stop(now, Reason.PILOT_MODE_CHANGE, mode=flavor.mode_name(hb))
         elif previous is not None and previous.armed and not hb.armed and self.phase in COMMANDING:
             self._stop(now, Reason.VEHICLE_DISARMED)
 
@@ -150,7 +153,7 @@ class Node:
             self._count(f"track_rejected_{result.reason}")
 
     # ---- out -------------------------------------------------------------
-    def tick(self, now: float) -> list:
+    def tick(self, now: float) -> list[NodeOutput]:
         """Everything to send at `now`, in order."""
         if now >= self._next_heartbeat_s:
             self._out.append(OwnHeartbeat(MAV_STATE_ACTIVE if self.phase in COMMANDING else MAV_STATE_STANDBY))
@@ -172,7 +175,8 @@ class Node:
 
     def _wait_position(self, now: float) -> None:
         if now >= self._next_stream_request_s:
-            self._out.extend(self.flavor.stream_requests() + self.flavor.origin_requests())
+            flavor, _ = self._bound()
+            self._out.extend(flavor.stream_requests() + flavor.origin_requests())
             self._next_stream_request_s = now + STREAM_REQUEST_S
         if not self._telemetry_fresh(now):
             return
@@ -185,21 +189,22 @@ class Node:
             self._say(now, SEVERITY_NOTICE, f"Companion ready: select {self._mode_word()} to start")
 
     def _arming(self, now: float) -> None:
-        hb = self.heartbeat
+        flavor, hb = self._bound()
+        assert self._arming_since_s is not None     # set on entering ARMING
         if now - self._arming_since_s > ARM_TIMEOUT_S:
             self._stop(now, Reason.ARM_TIMED_OUT)
             return
-        if self.flavor.streams_before_engage:
+        if flavor.streams_before_engage:
             self._stream_hold(now)
             since = self._streaming_since_s
             if since is None or now - since < self.config.stream.offboard_warmup_s:
                 return                          # no proof of life yet (telemetry stale)
         if not hb.armed and self._animal_within_standoff(now):
             return                              # climbs happen away from animals
-        if not self.flavor.in_command_mode(hb):
-            self._command(now, "engage", self.flavor.engage())
+        if not flavor.in_command_mode(hb):
+            self._command(now, "engage", flavor.engage())
         elif not hb.armed:
-            self._command(now, "arm", self.flavor.arm())
+            self._command(now, "arm", flavor.arm())
         else:
             self._launch_ned = self._position_ned()
             self._takeoff_since_s = now
@@ -208,20 +213,22 @@ class Node:
             self._takeoff(now)
 
     def _takeoff(self, now: float) -> None:
+        assert self._launch_ned is not None         # set on entering TAKEOFF
         north, east, down = self._launch_ned
         target_down = down - self.config.mission.takeoff_alt_m
         if now - self._takeoff_since_s > TAKEOFF_TIMEOUT_S:
             self._stop(now, Reason.TAKEOFF_TIMED_OUT)
             return
-        if not self.flavor.takeoff_by_command:
+        flavor, _ = self._bound()
+        if not flavor.takeoff_by_command:
             self._stream(now, Setpoint(now, north, east, target_down, yaw_rad=self.yaw_rad))
-        elif self.position.down_m > down - CLIMB_SEEN_M:
+        elif self._position_ned()[2] > down - CLIMB_SEEN_M:
             # Until the climb shows, repeat NAV_TAKEOFF: one lost packet must
             # not leave the vehicle to auto-disarm on the ground (DISARM_DELAY).
-            self._command(now, "takeoff", self.flavor.takeoff(self.config.mission.takeoff_alt_m))
+            self._command(now, "takeoff", flavor.takeoff(self.config.mission.takeoff_alt_m))
         if not self._telemetry_fresh(now):
             return
-        if self.position.down_m <= target_down + self.config.guidance.altitude_tolerance_m:
+        if self._position_ned()[2] <= target_down + self.config.guidance.altitude_tolerance_m:
             self._start_mission(now)
 
     def _start_mission(self, now: float) -> None:
@@ -248,23 +255,25 @@ class Node:
         very end, so an animal walking at a hovering drone is escaped."""
         if now < self._next_setpoint_s:
             return
-        goal = self.mission.current or self.mission.goals[-1]
+        mission = self.mission
+        assert mission is not None                  # set on entering MISSION, kept after
+        goal = mission.current or mission.goals[-1]
         step = self._navigate(now, goal)
         if self.phase is not Phase.MISSION:
             if self.phase is Phase.FINISHING:
                 self._land_when_clear(now)
             return
         if self._telemetry_fresh(now) and not step.goal_substituted:
-            reached = self.mission.update(*self._position_ned())
+            reached = mission.update(*self._position_ned())
             if reached is not None:
                 self._say(now, SEVERITY_INFO,
-                          f"Companion: {reached.label} of {len(self.mission.goals)} reached")
-        if self.mission.done:
+                          f"Companion: {reached.label} of {len(mission.goals)} reached")
+        if mission.done:
             action = self.config.mission.final_action
             self.phase = Phase.HOLDING if action == "hold" else Phase.FINISHING
             self._say(now, SEVERITY_INFO, f"Companion: mission complete, {action}")
 
-    def _navigate(self, now: float, goal):
+    def _navigate(self, now: float, goal: Goal) -> NavStep:
         self.tracks.expire(now)
         fresh = self._telemetry_fresh(now)
         step = self.navigator.step(now, self.position if fresh else None, self.position_received_s,
@@ -279,14 +288,15 @@ class Node:
     def _land_when_clear(self, now: float) -> None:
         """Land (`land`, or `rtl` once home: we fly home ourselves) only with
         no animal within the climb/descent stand-off (research §6(b)4)."""
-        if self.flavor.in_final_mode(self.heartbeat, "land"):
+        flavor, hb = self._bound()
+        if flavor.in_final_mode(hb, "land"):
             self.phase = Phase.DONE
             return
         if not self._telemetry_fresh(now):
             return
         if self._animal_within_standoff(now):
             return
-        self._command(now, "final", self.flavor.final("land"))
+        self._command(now, "final", flavor.final("land"))
 
     def _animal_within_standoff(self, now: float) -> bool:
         """Is any tracked animal closer than the climb/descent stand-off?
@@ -313,12 +323,12 @@ class Node:
         return self.navigator.replan_if_due(now, self.position if fresh else None, self.yaw_rad,
                                             self.tracks, goal)
 
-    def shutdown(self, now: float) -> list:
+    def shutdown(self, now: float) -> list[NodeOutput]:
         """The daemon is stopping: stop commanding, leave the vehicle holding
         (a PX4 without setpoints would take its offboard-loss failsafe, RTL,
         straight over the animals), and tell the operator."""
         if self.phase in COMMANDING:
-            self._out.append(self.flavor.final("hold"))
+            self._out.append(self._bound()[0].final("hold"))
         self._stop(now, Reason.SHUTTING_DOWN)
         out, self._out = self._out, []
         return out
@@ -340,7 +350,7 @@ class Node:
     def _stream_hold(self, now: float) -> None:
         """Proof-of-life setpoints at the current position (PX4 needs them
         flowing before OFFBOARD can be selected, by us or by the pilot)."""
-        if not self.flavor.streams_before_engage or not self._telemetry_fresh(now):
+        if not self._bound()[0].streams_before_engage or not self._telemetry_fresh(now):
             return
         north, east, down = self._position_ned()
         self._stream(now, Setpoint(now, north, east, down, yaw_rad=self.yaw_rad))
@@ -373,7 +383,14 @@ class Node:
 
     def _position_ned(self) -> tuple[float, float, float]:
         p = self.position
+        assert p is not None, "no LOCAL_POSITION_NED yet"   # every phase after WAIT_POSITION has one
         return (p.north_m, p.east_m, p.down_m)
 
+    def _bound(self) -> tuple[Flavor, Heartbeat]:
+        """The bound autopilot's flavor and last HEARTBEAT: every phase after
+        WAIT_AUTOPILOT has both (the binding HEARTBEAT sets them)."""
+        assert self.flavor is not None and self.heartbeat is not None, "no autopilot bound yet"
+        return self.flavor, self.heartbeat
+
     def _mode_word(self) -> str:
-        return "OFFBOARD" if self.flavor.name == "px4" else "GUIDED"
+        return "OFFBOARD" if self._bound()[0].name == "px4" else "GUIDED"

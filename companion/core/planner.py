@@ -244,8 +244,9 @@ class Planner:
             _block_outside_box(grid, blocked, f.north_min_m, f.north_max_m, f.east_min_m, f.east_max_m)
         circles = [z for z in zones if not z.is_box]
         for z in zones:
-            if z.is_box:
-                _block_box(grid, blocked, z.north_min_m, z.north_max_m, z.east_min_m, z.east_max_m)
+            n0, n1, e0, e1 = z.north_min_m, z.north_max_m, z.east_min_m, z.east_max_m
+            if n0 is not None and n1 is not None and e0 is not None and e1 is not None:  # z.is_box
+                _block_box(grid, blocked, n0, n1, e0, e1)
         if circles:
             fake = [Disc(z.north_m, z.east_m, z.radius_m, 0.0, (-1, i)) for i, z in enumerate(circles)]
             centers, radii = _disc_cells(grid, fake)

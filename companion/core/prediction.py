@@ -182,6 +182,7 @@ def animal_zones(animals: Sequence[PredictedAnimal], species: SpeciesTable, *, f
     group: dict[int, tuple[float, float, float, bool]] = {}
     for label, row, keepout in zip(labels, rows, keepouts):
         k, c, v, f = group.get(label, (0.0, 0.0, math.inf, False))
+        assert row.caution_radius_m is not None     # Species.__post_init__ fills in the default
         group[label] = (max(k, keepout), max(c, row.caution_radius_m),
                         min(v, row.max_approach_speed_m_s), f or row.forbid_descent)
     zones = []

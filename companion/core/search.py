@@ -50,6 +50,7 @@ from __future__ import annotations
 import math
 import operator
 from dataclasses import dataclass
+from typing import Iterable, SupportsIndex, cast
 
 import numpy as np
 
@@ -94,7 +95,7 @@ def _index(name: str, value: object, item: object) -> int:
     if isinstance(item, (bool, np.bool_)):
         raise InvalidInput(name, value, "must be a (row, col) pair of integers, not booleans")
     try:
-        return operator.index(item)
+        return operator.index(cast(SupportsIndex, item))    # TypeError below when it is not
     except TypeError:
         raise InvalidInput(name, value, "must be a (row, col) pair of integers") from None
 
@@ -102,11 +103,11 @@ def _index(name: str, value: object, item: object) -> int:
 def validate_cell(name: str, value: object, rows: int, cols: int) -> tuple[int, int]:
     """``value`` as an in-grid (row, col) pair of ints, else InvalidInput(name)."""
     try:
-        r, c = value  # type: ignore[misc]
+        row, col = cast(Iterable[object], value)     # TypeError / ValueError below when it is not
     except (TypeError, ValueError):
         raise InvalidInput(name, value, "must be a (row, col) pair of integers") from None
-    r = _index(name, value, r)
-    c = _index(name, value, c)
+    r = _index(name, value, row)
+    c = _index(name, value, col)
     if not (0 <= r < rows and 0 <= c < cols):
         raise InvalidInput(name, value, f"outside the grid of {rows} rows x {cols} cols")
     return r, c
@@ -170,8 +171,8 @@ def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
         out = _astar.escape(blocked, cost, rows, cols, s[0] * cols + s[1], diag)
         if out is None:
             raise StartBlocked(s, "start cell is blocked and the grid has no free cell")
-        data, prefix_cost, expanded = out
-        prefix = _cells(data)
+        escape_path, prefix_cost, expanded = out
+        prefix = _cells(escape_path)
         s = (int(prefix[-1, 0]), int(prefix[-1, 1]))
         escaped = True
     if blocked[g]:

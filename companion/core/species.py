@@ -82,11 +82,13 @@ class Species:
             raise InvalidInput("max_approach_speed_m_s", self.max_approach_speed_m_s, "must be > 0")
         if self.confidence not in CONFIDENCES:
             raise InvalidInput("confidence", self.confidence, f"must be one of {CONFIDENCES}")
-        if self.caution_radius_m is None:
-            object.__setattr__(self, "caution_radius_m", default_caution_radius_m(self.alert_radius_m))
-        _check_length("caution_radius_m", self.caution_radius_m)
-        if self.caution_radius_m < self.alert_radius_m:
-            raise InvalidInput("caution_radius_m", self.caution_radius_m,
+        caution_m = self.caution_radius_m
+        if caution_m is None:
+            caution_m = default_caution_radius_m(self.alert_radius_m)
+            object.__setattr__(self, "caution_radius_m", caution_m)
+        _check_length("caution_radius_m", caution_m)
+        if caution_m < self.alert_radius_m:
+            raise InvalidInput("caution_radius_m", caution_m,
                                f"must be >= alert_radius_m ({self.alert_radius_m})")
 
     def disturbs(self, horizontal_m: float, height_above_m: float) -> bool:
@@ -152,7 +154,7 @@ class SpeciesTable:
     """Lookup by name (case-insensitive, with aliases) with a precautionary fallback."""
     rows: Mapping[str, Species]
     min_confidence: float = DEFAULT_MIN_CONFIDENCE
-    _index: Mapping[str, str] = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+    _index: Mapping[str, str] = field(init=False, repr=False, compare=False)   # set by __post_init__
 
     def __post_init__(self) -> None:
         rows = dict(self.rows)

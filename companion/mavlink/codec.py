@@ -36,6 +36,18 @@ from companion.mavlink.outbound import (  # noqa: F401
     setpoint_type_mask, statustext,
 )
 
+__all__ = [
+    "Codec", "Packet", "Signing",
+    # companion.mavlink.framing
+    "BAD_CRC", "BAD_FRAMING", "INCOMPLETE", "KNOWN", "MAGIC_V1", "MAGIC_V2", "MAGICS", "UNKNOWN", "next_magic",
+    "plausible_unknown", "probe", "split_packets", "valid_packet_after",
+    # companion.mavlink.inbound / outbound
+    "animal_track_to_observation", "translate",
+    "arm", "command_long", "disarm", "do_set_mode_ardupilot", "do_set_mode_px4", "heartbeat_onboard_controller",
+    "nav_takeoff", "observation_to_animal_track", "set_message_interval", "setpoint_to_message",
+    "setpoint_type_mask", "statustext",
+]
+
 logger = logging.getLogger(__name__)
 
 SIGNING_EPOCH_UNIX_S = 1420070400   # 2015-01-01 00:00 UTC; timestamps tick in 10 us
@@ -58,7 +70,7 @@ class Signing:
     sign_outgoing: bool = True
     unsigned_allowlist: frozenset[int] = frozenset({dialect.MAVLINK_MSG_ID_RADIO_STATUS})
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if len(self.key) != 32:
             raise InvalidInput("signing.key", f"{len(self.key)} bytes", "must be 32 bytes")
         if not 0 <= self.link_id <= 255:
@@ -78,9 +90,9 @@ class Codec:
     system_id: int
     component_id: int
     signing: Signing | None = None
-    stats: collections.Counter = field(default_factory=collections.Counter, init=False)
+    stats: collections.Counter[str] = field(default_factory=collections.Counter, init=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self._mav = dialect.MAVLink(None, srcSystem=self.system_id, srcComponent=self.component_id)
         self._buf = bytearray()
         self._in_sync = True

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from companion.mavlink import dialect
 
+FrameBuffer = bytes | bytearray      # what framing reads: received bytes or the codec's buffer
+
 MAGIC_V1 = 0xFE
 MAGIC_V2 = 0xFD
 MAGICS = (MAGIC_V1, MAGIC_V2)
@@ -19,13 +21,13 @@ MAX_UNKNOWN_CHAIN = 16              # frames of unknown ids checked ahead before
 KNOWN, UNKNOWN, INCOMPLETE, BAD_CRC, BAD_FRAMING = "known", "unknown", "incomplete", "bad_crc", "bad_framing"
 
 
-def next_magic(buf, start: int) -> int:
+def next_magic(buf: FrameBuffer, start: int) -> int:
     """Index of the next MAVLink start byte at or after `start` (len(buf) if none)."""
     hits = [k for k in (buf.find(MAGIC_V1, start), buf.find(MAGIC_V2, start)) if k >= 0]
     return min(hits) if hits else len(buf)
 
 
-def probe(buf, i: int) -> tuple[str, int]:
+def probe(buf: FrameBuffer, i: int) -> tuple[str, int]:
     """Classify the frame starting at buf[i] (a start byte) without decoding it:
     (KNOWN | UNKNOWN | INCOMPLETE | BAD_CRC | BAD_FRAMING, frame length).
     KNOWN means our dialect has the id and the CRC (with CRC_EXTRA) matches;
@@ -73,7 +75,7 @@ def split_packets(data: bytes) -> list[bytes]:
     return out
 
 
-def valid_packet_after(buf, start: int, stop: int | None = None) -> bool:
+def valid_packet_after(buf: FrameBuffer, start: int, stop: int | None = None) -> bool:
     """Does a complete, CRC-valid packet start in buf[start:stop]?"""
     stop = len(buf) if stop is None else stop
     j = next_magic(buf, start)
@@ -84,7 +86,7 @@ def valid_packet_after(buf, start: int, stop: int | None = None) -> bool:
     return False
 
 
-def plausible_unknown(buf, i: int, total: int) -> bool:
+def plausible_unknown(buf: FrameBuffer, i: int, total: int) -> bool:
     """An unknown-id frame can't be CRC-checked, so trust its length only if
     it swallows no valid packet and what follows it looks like a stream: the
     end of data, a valid packet, a partial packet at the end, or more unknown

@@ -9,9 +9,10 @@ message type.
 from __future__ import annotations
 
 import math
+from typing import Any, Callable, TypeAlias, cast
 
 from companion.core.frames import GeoOrigin
-from companion.core.messages import AnimalObservation, PositionFrame
+from companion.core.messages import AnimalObservation, InboundValue, PositionFrame
 from companion.core.species import normalize_name
 from companion.core.telemetry import (
     MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4, MAV_MODE_FLAG_SAFETY_ARMED,
@@ -25,6 +26,9 @@ MAX_ANIMAL_SPEED_M_S = 40.0         # faster than any land animal (cheetah ~ 30 
 UNKNOWN_SPECIES = "unknown"          # configs/species.yaml's precautionary row
 _NAME_CHARS = frozenset("abcdefghijklmnopqrstuvwxyz0123456789_")
 
+# What translating one message gives: its value, or why it was rejected.
+Translated: TypeAlias = InboundValue | Rejected
+
 
 def all_finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
@@ -32,9 +36,10 @@ def all_finite(*values: float) -> bool:
 
 # ---- ANIMAL_TRACK -> AnimalObservation ------------------------------------
 
-def animal_track_to_observation(msg, origin: GeoOrigin | None = None, *,
-                                received_time_s: float = 0.0,
-                                max_speed_m_s: float = MAX_ANIMAL_SPEED_M_S):
+def animal_track_to_observation(msg: dialect.MAVLink_animal_track_message,
+                                origin: GeoOrigin | None = None, *, received_time_s: float = 0.0,
+                                max_speed_m_s: float = MAX_ANIMAL_SPEED_M_S,
+                                ) -> AnimalObservation | Rejected:
     """ANIMAL_TRACK -> AnimalObservation in LOCAL_NED, or Rejected(reason).
 
     time_s is the message's time_usec in seconds (the sender's clock: UNIX
@@ -82,7 +87,7 @@ def animal_track_to_observation(msg, origin: GeoOrigin | None = None, *,
 
 # ---- telemetry -> values --------------------------------------------------
 
-def heartbeat_from(msg) -> Heartbeat:
+def heartbeat_from(msg: dialect.MAVLink_heartbeat_message) -> Heartbeat:
     px4_main = px4_sub = copter = None
     if msg.autopilot == MAV_AUTOPILOT_PX4:
         px4_main, px4_sub = px4_modes(msg.custom_mode)
@@ -96,27 +101,27 @@ def heartbeat_from(msg) -> Heartbeat:
         px4_main_mode=px4_main, px4_sub_mode=px4_sub, copter_mode=copter)
 
 
-def local_position_from(msg):
+def local_position_from(msg: dialect.MAVLink_local_position_ned_message) -> NedState | Rejected:
     values = (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz)
     if not all_finite(*values):
         return Rejected("non-finite LOCAL_POSITION_NED")
     return NedState(msg.time_boot_ms / 1000.0, *values)
 
 
-def global_position_from(msg) -> GlobalPosition:
+def global_position_from(msg: dialect.MAVLink_global_position_int_message) -> GlobalPosition:
     return GlobalPosition(msg.time_boot_ms / 1000.0, msg.lat * 1e-7, msg.lon * 1e-7,
                           msg.alt / 1000.0, msg.relative_alt / 1000.0,
                           msg.vx / 100.0, msg.vy / 100.0, msg.vz / 100.0)
 
 
-def attitude_from(msg):
+def attitude_from(msg: dialect.MAVLink_attitude_message) -> Attitude | Rejected:
     values = (msg.roll, msg.pitch, msg.yaw, msg.yawspeed)
     if not all_finite(*values):
         return Rejected("non-finite ATTITUDE")
     return Attitude(msg.time_boot_ms / 1000.0, *values)
 
 
-def extended_sys_state_from(msg) -> ExtendedSysState:
+def extended_sys_state_from(msg: dialect.MAVLink_extended_sys_state_message) -> ExtendedSysState:
     try:
         landed = LandedState(msg.landed_state)
     except ValueError:
@@ -133,7 +138,7 @@ def _lat_lon_out_of_range(kind: str, lat_e7: int, lon_e7: int) -> Rejected | Non
     return None
 
 
-def global_origin_from(msg):
+def global_origin_from(msg: dialect.MAVLink_gps_global_origin_message) -> GlobalOrigin | Rejected:
     if msg.latitude == 0 and msg.longitude == 0:
         return Rejected("GPS_GLOBAL_ORIGIN at 0, 0: origin not set")
     bad = _lat_lon_out_of_range("GPS_GLOBAL_ORIGIN", msg.latitude, msg.longitude)
@@ -142,7 +147,7 @@ def global_origin_from(msg):
     return GlobalOrigin(GeoOrigin(msg.latitude * 1e-7, msg.longitude * 1e-7, msg.altitude / 1000.0))
 
 
-def home_position_from(msg):
+def home_position_from(msg: dialect.MAVLink_home_position_message) -> HomePosition | Rejected:
     if not all_finite(msg.x, msg.y, msg.z):
         return Rejected("non-finite HOME_POSITION x/y/z")
     bad = _lat_lon_out_of_range("HOME_POSITION", msg.latitude, msg.longitude)
@@ -152,16 +157,17 @@ def home_position_from(msg):
     return HomePosition(home, msg.x, msg.y, msg.z)
 
 
-def command_ack_from(msg) -> CommandAck:
+def command_ack_from(msg: dialect.MAVLink_command_ack_message) -> CommandAck:
     return CommandAck(msg.command, msg.result, msg.target_system, msg.target_component,
                       msg.progress, msg.result_param2)
 
 
-def statustext_from(msg) -> StatusText:
+def statustext_from(msg: dialect.MAVLink_statustext_message) -> StatusText:
     return StatusText(msg.severity, msg.text, msg.id, msg.chunk_seq)
 
 
-_TRANSLATORS = {
+# By message name; the name fixes the message class each translator takes.
+_TRANSLATORS: dict[str, Callable[[Any], Translated]] = {
     "HEARTBEAT": heartbeat_from,
     "LOCAL_POSITION_NED": local_position_from,
     "GLOBAL_POSITION_INT": global_position_from,
@@ -174,10 +180,12 @@ _TRANSLATORS = {
 }
 
 
-def translate(msg, origin: GeoOrigin | None = None, *, received_time_s: float = 0.0):
+def translate(msg: dialect.MAVLink_message, origin: GeoOrigin | None = None, *,
+              received_time_s: float = 0.0) -> Translated | None:
     """Any message -> its value, a Rejected, or None if the core has no use for it."""
     kind = msg.get_type()
     if kind == "ANIMAL_TRACK":
-        return animal_track_to_observation(msg, origin, received_time_s=received_time_s)
+        track = cast(dialect.MAVLink_animal_track_message, msg)     # the name fixes the class
+        return animal_track_to_observation(track, origin, received_time_s=received_time_s)
     translator = _TRANSLATORS.get(kind)
     return None if translator is None else translator(msg)

@@ -9,6 +9,7 @@ text): those are bugs to surface, not packets to send.
 from __future__ import annotations
 
 import math
+from typing import TypeAlias
 
 from companion.core.errors import InvalidInput
 from companion.core.frames import GeoOrigin
@@ -29,6 +30,8 @@ TYPEMASK_VZ_IGNORE = 32
 TYPEMASK_ACCEL_IGNORE = 64 | 128 | 256
 TYPEMASK_YAW_IGNORE = 1024
 TYPEMASK_YAW_RATE_IGNORE = 2048
+
+CommandLong: TypeAlias = dialect.MAVLink_command_long_message
 
 
 # ---- AnimalObservation -> ANIMAL_TRACK ------------------------------------
@@ -85,13 +88,14 @@ def setpoint_type_mask(sp: Setpoint) -> int:
     return mask
 
 
-def setpoint_to_message(sp: Setpoint, target_system: int, target_component: int = 1):
+def setpoint_to_message(sp: Setpoint, target_system: int,
+                        target_component: int = 1) -> dialect.MAVLink_set_position_target_local_ned_message:
     """SET_POSITION_TARGET_LOCAL_NED in MAV_FRAME_LOCAL_NED with finite numbers
     in every field: old PX4 dropped the whole message if any field was NaN
     (mavlink_receiver.cpp, values_finite check), so ignored fields carry 0."""
-    values = [sp.north_m, sp.east_m, sp.down_m, sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s,
+    fields = [sp.north_m, sp.east_m, sp.down_m, sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s,
               sp.yaw_rad, sp.yaw_rate_rad_s]
-    values = [0.0 if v is None else float(v) for v in values]
+    values = [0.0 if v is None else float(v) for v in fields]
     if not all_finite(*values, sp.time_s):
         raise InvalidInput("setpoint", sp, "non-finite value")
     n, e, d, vn, ve, vd, yaw, yaw_rate = values
@@ -104,7 +108,7 @@ def setpoint_to_message(sp: Setpoint, target_system: int, target_component: int 
 # ---- command builders -----------------------------------------------------
 
 def command_long(target_system: int, target_component: int, command: int, *params: float,
-                 confirmation: int = 0):
+                 confirmation: int = 0) -> CommandLong:
     """COMMAND_LONG with up to 7 params (missing ones are 0)."""
     if len(params) > 7:
         raise InvalidInput("params", params, "COMMAND_LONG has 7 params")
@@ -114,7 +118,7 @@ def command_long(target_system: int, target_component: int, command: int, *param
 
 
 def set_message_interval(target_system: int, target_component: int, message_id: int,
-                         rate_hz: float):
+                         rate_hz: float) -> CommandLong:
     """MAV_CMD_SET_MESSAGE_INTERVAL (511): param1 message id, param2 interval
     in us; -1 disables (common.xml). rate_hz 0 disables the stream."""
     if rate_hz < 0 or not math.isfinite(rate_hz):
@@ -124,12 +128,12 @@ def set_message_interval(target_system: int, target_component: int, message_id: 
                         message_id, interval_us)
 
 
-def request_message(target_system: int, target_component: int, message_id: int):
+def request_message(target_system: int, target_component: int, message_id: int) -> CommandLong:
     """MAV_CMD_REQUEST_MESSAGE (512): one instance of `message_id`."""
     return command_long(target_system, target_component, dialect.MAV_CMD_REQUEST_MESSAGE, message_id)
 
 
-def do_set_mode_px4(target_system: int, target_component: int, main: int, sub: int = 0):
+def do_set_mode_px4(target_system: int, target_component: int, main: int, sub: int = 0) -> CommandLong:
     """MAV_CMD_DO_SET_MODE (176): param1 MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
     param2 custom main mode, param3 sub mode (common.xml; PX4
     mavlink_receiver.cpp maps SET_MODE to the same params; pymavlink
@@ -138,25 +142,25 @@ def do_set_mode_px4(target_system: int, target_component: int, main: int, sub: i
                         MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, main, sub)
 
 
-def do_set_mode_ardupilot(target_system: int, target_component: int, custom_mode: int):
+def do_set_mode_ardupilot(target_system: int, target_component: int, custom_mode: int) -> CommandLong:
     """MAV_CMD_DO_SET_MODE with param2 the Copter mode number (as pymavlink's
     set_mode_apm sends it)."""
     return command_long(target_system, target_component, dialect.MAV_CMD_DO_SET_MODE,
                         MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, custom_mode)
 
 
-def arm(target_system: int, target_component: int = 1, *, force: bool = False):
+def arm(target_system: int, target_component: int = 1, *, force: bool = False) -> CommandLong:
     """MAV_CMD_COMPONENT_ARM_DISARM (400): param1 1, param2 21196 forces."""
     return command_long(target_system, target_component, dialect.MAV_CMD_COMPONENT_ARM_DISARM,
                         1, 21196 if force else 0)
 
 
-def disarm(target_system: int, target_component: int = 1, *, force: bool = False):
+def disarm(target_system: int, target_component: int = 1, *, force: bool = False) -> CommandLong:
     return command_long(target_system, target_component, dialect.MAV_CMD_COMPONENT_ARM_DISARM,
                         0, 21196 if force else 0)
 
 
-def nav_takeoff(target_system: int, target_component: int, altitude_m: float):
+def nav_takeoff(target_system: int, target_component: int, altitude_m: float) -> CommandLong:
     """MAV_CMD_NAV_TAKEOFF (22), altitude in param7.
 
     The flavors read param7 differently: ArduPilot Copter as metres above
@@ -171,14 +175,16 @@ def nav_takeoff(target_system: int, target_component: int, altitude_m: float):
                         0, 0, 0, nan, nan, nan, altitude_m)
 
 
-def heartbeat_onboard_controller(system_status: int = dialect.MAV_STATE_ACTIVE):
+def heartbeat_onboard_controller(
+        system_status: int = dialect.MAV_STATE_ACTIVE) -> dialect.MAVLink_heartbeat_message:
     """Our own HEARTBEAT: MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID
     ("no valid autopilot, e.g. a GCS or other MAVLink component", minimal.xml)."""
     return dialect.MAVLink_heartbeat_message(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID,
                                              0, 0, system_status, 3)
 
 
-def statustext(text: str, severity: int = dialect.MAV_SEVERITY_INFO):
+def statustext(text: str,
+               severity: int = dialect.MAV_SEVERITY_INFO) -> dialect.MAVLink_statustext_message:
     """STATUSTEXT for the operator (50 characters max; longer text is cut)."""
     raw = text.encode("ascii", errors="replace")[:50]
     return dialect.MAVLink_statustext_message(severity, raw, 0, 0)

@@ -34,7 +34,7 @@ def run_log_name(start_unix_s: float, prefix: str = "companion") -> str:
 
 
 class TlogRecorder:
-    def __init__(self, path, *, fsync: bool = True) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, fsync: bool = True) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "ab")
@@ -46,7 +46,8 @@ class TlogRecorder:
         self._dirty = False
 
     @classmethod
-    def for_run(cls, log_dir, start_unix_s: float, prefix: str = "companion", **options) -> "TlogRecorder":
+    def for_run(cls, log_dir: str | os.PathLike[str], start_unix_s: float, prefix: str = "companion",
+                *, fsync: bool = True) -> "TlogRecorder":
         """A new log file in `log_dir` named by the run's start time; never
         appends to an older run's file (adds -1, -2, ... on a clash)."""
         directory = Path(log_dir)
@@ -56,7 +57,7 @@ class TlogRecorder:
         while path.exists():
             path = directory / run_log_name(start_unix_s, prefix).replace(".tlog", f"-{suffix}.tlog")
             suffix += 1
-        return cls(path, **options)
+        return cls(path, fsync=fsync)
 
     def record(self, time_s: float, packet: bytes) -> None:
         """Append one packet stamped `time_s` (UNIX seconds)."""
@@ -105,7 +106,7 @@ class TlogRecorder:
     def __enter__(self) -> "TlogRecorder":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def _fail(self, err: OSError) -> None:

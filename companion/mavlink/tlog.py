@@ -19,13 +19,16 @@ passes its CRC. A file that ends inside a record sets `truncated`.
 from __future__ import annotations
 
 import logging
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
 from companion.core.errors import LogError
 from companion.mavlink import codec as mavcodec
-from companion.mavlink.framing import BAD_CRC, INCOMPLETE, KNOWN, UNKNOWN, probe
+from companion.mavlink import dialect
+from companion.mavlink.framing import (BAD_CRC, BAD_FRAMING, INCOMPLETE, KNOWN, MAGIC_V1, MAGIC_V2, UNKNOWN,
+                                       next_magic, probe)
 
 logger = logging.getLogger(__name__)
 
@@ -52,7 +55,7 @@ class TlogStats:
 
     @property
     def duration_s(self) -> float:
-        if self.first_time_s is None:
+        if self.first_time_s is None or self.last_time_s is None:     # both set by the first record
             return 0.0
         return self.last_time_s - self.first_time_s
 
@@ -61,13 +64,13 @@ class TlogStats:
 class TlogRecord:
     time_s: float
     raw: bytes                  # the packet exactly as logged
-    message: object | None      # None when the id is unknown to our dialect
+    message: dialect.MAVLink_message | None     # None when the id is unknown to our dialect
 
 
 class TlogReader:
     """Iterate (time_s, message); `records()` also yields unknown packets."""
 
-    def __init__(self, path) -> None:
+    def __init__(self, path: str | os.PathLike[str]) -> None:
         self.path = Path(path)
         self.stats = TlogStats()
         if not self.path.is_file():
@@ -75,7 +78,7 @@ class TlogReader:
         if self.path.stat().st_size == 0:
             raise LogError(str(self.path), "empty file")
 
-    def __iter__(self) -> Iterator[tuple[float, object]]:
+    def __iter__(self) -> Iterator[tuple[float, dialect.MAVLink_message]]:
         for record in self.records():
             if record.message is not None:
                 yield record.time_s, record.message
@@ -100,11 +103,12 @@ class TlogReader:
                 message = None
                 if kind == KNOWN:
                     packet = codec.decode_frame(raw)
-                    if packet is None:
+                    if packet is None or packet.message is None:    # (message: never None when KNOWN)
                         stats.rejected += 1
                         continue
                     message = packet.message
-                    message._timestamp = stamp_us * 1e-6    # as pymavlink's mavlogfile sets it
+                    # as pymavlink's mavlogfile sets it: an attribute the generated class does not declare
+                    message._timestamp = stamp_us * 1e-6  # type: ignore[attr-defined]
                     stats.packets += 1
                 else:
                     stats.unknown += 1
@@ -131,7 +135,7 @@ class TlogReader:
                         ", truncated" if stats.truncated else "")
 
 
-def read_tlog(path) -> TlogReader:
+def read_tlog(path: str | os.PathLike[str]) -> TlogReader:
     """A reader over `path`: iterate it for (time_s, message); see TlogReader."""
     return TlogReader(path)
 
@@ -146,7 +150,7 @@ def _record_at(data: bytes, pos: int, last_us: int | None) -> tuple[str, int, in
     if start >= len(data):
         return INCOMPLETE, 0, 0
     stamp_us = int.from_bytes(data[pos:start], "big")
-    if data[start] not in (mavcodec.MAGIC_V1, mavcodec.MAGIC_V2) or not _plausible(stamp_us, last_us):
+    if data[start] not in (MAGIC_V1, MAGIC_V2) or not _plausible(stamp_us, last_us):
         return "bad", 0, stamp_us
     kind, total = probe(data, start)
     return kind, total, stamp_us
@@ -158,16 +162,16 @@ def _next_is_record(data: bytes, pos: int, stamp_us: int) -> bool:
     if pos >= len(data):
         return pos == len(data)
     kind, _, _ = _record_at(data, pos, stamp_us)
-    return kind != "bad" and kind != mavcodec.BAD_FRAMING
+    return kind != "bad" and kind != BAD_FRAMING
 
 
 def _resync(data: bytes, start: int, last_us: int | None) -> int:
     """Position of the next record with a plausible timestamp and a CRC-valid
     packet, or len(data) if there is none."""
-    j = mavcodec.next_magic(data, start + TIMESTAMP_LEN)
+    j = next_magic(data, start + TIMESTAMP_LEN)
     while j < len(data):
         pos = j - TIMESTAMP_LEN
         if _record_at(data, pos, last_us)[0] == KNOWN:
             return pos
-        j = mavcodec.next_magic(data, j + 1)
+        j = next_magic(data, j + 1)
     return len(data)
