@@ -1,0 +1,1 @@
+"""Tests of the animal world model (companion/animals/): specs, motion and the field."""

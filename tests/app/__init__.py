@@ -1,0 +1,1 @@
+"""Tests of the applications (companion/app/): the demo command and whole missions flown in lockstep."""

@@ -1,0 +1,1 @@
+"""Tests of the config file readers (companion/configfiles/): YAML in, validated values out."""

@@ -1,0 +1,1 @@
+"""Tests of the pure core (companion/core/): grid, search, tracks, planner, guidance, safety and the node."""

@@ -1,0 +1,1 @@
+"""Tests of the flight-log readers (companion/logs/): other people's logs to trajectories."""

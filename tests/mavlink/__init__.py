@@ -1,0 +1,1 @@
+"""Tests of the MAVLink boundary (companion/mavlink/): dialect, codec, link, recorder and tlogs."""

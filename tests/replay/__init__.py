@@ -1,0 +1,1 @@
+"""Tests of replay (companion/replay/): the core re-run over recorded flights, and exposure to animals."""

@@ -1,0 +1,1 @@
+"""Tests of the reports and drawing (companion/reports/): the PNG maps."""

@@ -1,0 +1,1 @@
+"""Real-UDP tests: the SITL and the companion as separate processes over loopback."""
