@@ -53,24 +53,30 @@ def drone(px4_sim):
 
 
 def test_mavsdk_arms_takes_off_flies_offboard_to_a_point_and_lands(drone):
+    # Given MAVSDK connected to the PX4 sim over UDP
     world, system = drone
     telemetry, action, offboard = Telemetry(system), Action(system), Offboard(system)
 
+    # When it waits for health, then the sim reports every check MAVSDK needs to arm
     def healthy():
         h = telemetry.health()
         return h.is_global_position_ok and h.is_home_position_ok and h.is_local_position_ok and h.is_armable
     assert wait_for(healthy, 15.0), vars(telemetry.health())
 
+    # When it arms and takes off, then the vehicle climbs and holds
     action.arm()
     assert wait_for(telemetry.armed, 3.0)
     action.takeoff()
     assert wait_for(lambda: telemetry.position_velocity_ned().position.down_m < -2.0, 15.0)
     assert wait_for(lambda: telemetry.flight_mode() == FlightMode.HOLD, 5.0)
 
+    # When it streams a position and starts offboard, then PX4 switches to OFFBOARD
     offboard.set_position_ned(PositionNedYaw(0.0, 0.0, -5.0, 0.0))
     time.sleep(0.6)       # PX4 wants the stream flowing (> SIM_OFB_WARM_T of sim time) before the switch
     offboard.start()
     assert wait_for(lambda: telemetry.flight_mode() == FlightMode.OFFBOARD, 3.0)
+
+    # When it sends a point 15 m north, 10 m east, 8 m up, then the vehicle flies there
     offboard.set_position_ned(PositionNedYaw(15.0, 10.0, -8.0, 90.0))
 
     def arrived():
@@ -80,6 +86,7 @@ def test_mavsdk_arms_takes_off_flies_offboard_to_a_point_and_lands(drone):
     velocity = telemetry.position_velocity_ned().velocity
     assert abs(velocity.north_m_s) < 2.0     # velocity NED is read too
 
+    # When it lands, then the vehicle disarms on the ground where it was, and no command went unsupported
     action.land()
     assert wait_for(lambda: not telemetry.armed(), 25.0)
     assert world.state.on_ground
@@ -89,9 +96,13 @@ def test_mavsdk_arms_takes_off_flies_offboard_to_a_point_and_lands(drone):
 
 
 def test_mavsdk_sees_arming_refused_before_the_estimator_is_ready(drone):
+    # Given MAVSDK connected to the PX4 sim, with the estimator held back
     world, system = drone
     action = Action(system)
     world.params.set("SIM_EKF_READY_T", 600.0)      # a live parameter: the estimator is not ready
+
+    # When it asks to arm
+    # Then it sees the refusal, and the vehicle stays disarmed
     with pytest.raises(mavsdk.plugins.action.ActionError):
         action.arm()
     assert not world.autopilot.logic.armed

@@ -97,8 +97,11 @@ def retry_until_accepted(master, cmd, *params, timeout_s=5.0, on_poll=None):
 
 def test_pymavlink_flies_px4_offboard(connect):
     """The MAVROS-style order: stream setpoints, switch to OFFBOARD, then arm."""
+    # Given a pymavlink connection to the PX4 sim
     world, master = connect("px4")
     assert master.messages["HEARTBEAT"].autopilot == mavutil.mavlink.MAV_AUTOPILOT_PX4
+
+    # When it streams a setpoint, switches to OFFBOARD, then arms, each accepted
     target = (10.0, 5.0, -6.0)
     stream = Streamer(master, target)
     wait(master, "NONE", timeout_s=0.4, on_poll=stream)   # stream before the switch
@@ -106,27 +109,39 @@ def test_pymavlink_flies_px4_offboard(connect):
                                 mavutil.mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 6, 0, on_poll=stream) == 0
     assert wait(master, "HEARTBEAT", lambda m: m.custom_mode == 6 << 16, 3.0, stream)
     assert retry_until_accepted(master, mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, on_poll=stream) == 0
+
+    # Then the vehicle flies to the setpoint
     assert wait(master, "LOCAL_POSITION_NED", lambda m: math.dist((m.x, m.y, m.z), target) < 0.5,
                 10.0, stream)
-    # the stream stops: PX4 leaves OFFBOARD (failsafe hold, then return)
+
+    # And when the stream stops, PX4 leaves OFFBOARD (failsafe hold, then return)
     assert wait(master, "HEARTBEAT", lambda m: m.custom_mode != 6 << 16, 5.0)
 
 
 def test_pymavlink_flies_ardupilot_guided(connect):
+    # Given a pymavlink connection to the ArduPilot sim
     world, master = connect("ardupilot")
     assert master.messages["HEARTBEAT"].autopilot == mavutil.mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA
+
+    # When it asks for positions, then the origin is announced
     master.mav.request_data_stream_send(master.target_system, master.target_component,
                                         mavutil.mavlink.MAV_DATA_STREAM_POSITION, 10, 1)
     assert wait(master, "GPS_GLOBAL_ORIGIN", timeout_s=5.0)
+
+    # When it selects GUIDED, arms and takes off to 8 m, each accepted, then the vehicle climbs
     assert command(master, mavutil.mavlink.MAV_CMD_DO_SET_MODE, 1, 4) == 0
     assert retry_until_accepted(master, mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) == 0
     assert command(master, mavutil.mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 8.0) == 0
     assert wait(master, "LOCAL_POSITION_NED", lambda m: m.z < -7.7, 10.0)
+
+    # When it sends one position target, then the vehicle flies there, 8 m above home
     master.mav.set_position_target_local_ned_send(
         0, master.target_system, master.target_component, mavutil.mavlink.MAV_FRAME_LOCAL_NED,
         3576, 12.0, -6.0, -8.0, 0, 0, 0, 0, 0, 0, 0, 0)
     assert wait(master, "LOCAL_POSITION_NED", lambda m: math.dist((m.x, m.y), (12.0, -6.0)) < 0.5, 10.0)
     assert wait(master, "GLOBAL_POSITION_INT", lambda m: abs(m.relative_alt - 8000) < 500, 3.0)
+
+    # When it lands, then the vehicle disarms
     assert command(master, mavutil.mavlink.MAV_CMD_NAV_LAND) == 0
     assert wait(master, "HEARTBEAT",
                 lambda m: not m.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED, 15.0)

@@ -47,20 +47,31 @@ def flown(species):
 
 
 def test_report_counts_disturbances_and_lists_each_with_time_animal_and_distance(flown):
+    # Given the report of a flight at 5 m/s through an elephant's keep-out
     report, _ = flown
+
+    # When it is read
     data = report.to_dict()
+
+    # Then it counts one disturbance, with when, which animal and how close
     assert data["disturbances"] == 1
     (event,) = data["events"]["disturbances"]
     assert event["animal_id"] == "elephant-1" and event["species"] == "african_elephant"
     assert event["t_s"] == pytest.approx(30.0 + 200.0 / 5.0, abs=DT + 1e-6)
     assert event["distance_m"] == pytest.approx(math.hypot(100.0, 40.0), abs=0.2)
+    # And one protocol event: too fast inside the elephant's ring
     assert data["protocol_events"] == 1                     # 5 m/s inside the elephant's ring
     assert data["events"]["protocol"][0]["kind"] == "too_fast"
 
 
 def test_report_gives_each_animals_closest_approach_against_its_alert_radius(flown):
+    # Given the report of a flight over an elephant and 400 m past a giraffe
     report, _ = flown
+
+    # When its animals are read
     elephant, giraffe = report.to_dict()["animals"]
+
+    # Then the elephant's closest approach falls inside its alert radius, the giraffe's outside its own
     assert elephant["id"] == "elephant-1" and elephant["alert_radius_m"] == 100.0
     assert elephant["min_distance_m"] == pytest.approx(40.0, abs=0.01)
     assert elephant["margin_m"] == pytest.approx(-60.0, abs=0.01)
@@ -71,8 +82,13 @@ def test_report_gives_each_animals_closest_approach_against_its_alert_radius(flo
 
 
 def test_report_summarises_the_path_and_the_flight_time(flown):
+    # Given the report of a three-minute flight 40 m up, 600 m east and back down
     report, end = flown
+
+    # When it is read
     data = report.to_dict()
+
+    # Then it gives the flight time, the distance flown, the highest point, the box flown in, take-off and landing
     assert data["flight_time_s"] == pytest.approx(180.0, abs=2 * DT)
     assert data["sim_time_s"] == pytest.approx(end - DT, abs=1e-6)
     path = data["path"]
@@ -81,6 +97,7 @@ def test_report_summarises_the_path_and_the_flight_time(flown):
     assert path["bounding_box"] == pytest.approx(
         {"north_min_m": 0.0, "north_max_m": 0.0, "east_min_m": 0.0, "east_max_m": 600.0}, abs=1e-6)
     assert path["takeoff_t_s"] == pytest.approx(10.0 + DT) and path["landing_t_s"] == pytest.approx(190.0 + DT)
+    # And a track sampled once a second, ending where the drone ended
     track = np.array(path["track"])
     assert path["track_columns"] == ["t_s", "north_m", "east_m", "down_m"]
     assert np.diff(track[:-1, 0]) == pytest.approx(1.0, abs=DT + 1e-6)
@@ -88,15 +105,25 @@ def test_report_summarises_the_path_and_the_flight_time(flown):
 
 
 def test_a_long_track_is_thinned_to_stay_small(species):
+    # Given the report of a flight, kept to 50 track points
     report, _ = build(species, max_track_points=50)
+
+    # When its path is read
     path = report.to_dict()["path"]
+
+    # Then the track is thinned to about 50 points, from the first sample
     assert len(path["track"]) <= 51 and path["track_interval_s"] >= 4.0
     assert path["track"][0][0] == pytest.approx(DT)
 
 
 def test_failsafes_from_the_autopilot_are_listed_and_counted(species):
+    # Given the report of a flight
     report, _ = build(species)
+
+    # When the autopilot reports a failsafe
     report.failsafe(95.5, "offboard_loss", mode="RTL", reason="no setpoint for 1.0 s")
+
+    # Then the report counts it and lists it as the autopilot gave it
     data = report.to_dict()
     assert data["failsafes"] == 1
     assert data["events"]["failsafes"] == [{"t_s": 95.5, "what": "offboard_loss", "mode": "RTL",
@@ -104,17 +131,27 @@ def test_failsafes_from_the_autopilot_are_listed_and_counted(species):
 
 
 def test_report_is_written_as_strict_json(flown, tmp_path):
+    # Given the report of a flight
     report, _ = flown
+
+    # When it is written to a file
     out = report.write(tmp_path / "report.json")
+
+    # Then the file is strict JSON holding the report
     data = json.loads(out.read_text())
     assert data == json.loads(json.dumps(report.to_dict()))
     assert data["scenario"] == "unit" and data["flavor"] == "px4"
 
 
 def test_an_empty_report_is_still_valid_json(species, tmp_path):
+    # Given a report of nothing flown
     judge = Judge(["g"], ["giraffe"], species)
     report = ReportBuilder(judge)
+
+    # When it is written
     data = json.loads(report.write(tmp_path / "empty.json").read_text())
+
+    # Then it is valid JSON with zero counts and nothing measured
     assert data["flight_time_s"] == 0.0 and data["disturbances"] == 0
     assert data["animals"][0]["min_distance_m"] is None          # never measured
     assert data["path"]["track"] == [] and data["path"]["bounding_box"] is None

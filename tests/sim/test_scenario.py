@@ -67,16 +67,25 @@ def test_default_scenario_has_an_elephant_herd_and_other_species(default):
 
 
 def test_the_elephants_cross_the_survey_line_while_the_drone_is_on_it(default, species):
+    # Given the demo's survey line and its elephants
     line_north = default.mission.waypoints[1].north_m
     elephant = [i for i, a in enumerate(default.animals) if a.species == "african_elephant"]
+
+    # When the animals move, second by second
     crossing = [t for t, pos in snapshots(default, 1.0) if abs(pos[elephant, 0].mean() - line_north) < 2.0]
+
+    # Then the herd crosses the line between one and five minutes in, while the drone is on it
     assert crossing and 60.0 <= crossing[0] <= 300.0
 
 
 def test_takeoff_and_landing_point_stays_outside_every_caution_ring(default, species):
+    # Given the demo's home point and every animal's caution ring
     home = np.array([default.vehicle.north_m, default.vehicle.east_m])
     ring = caution_m(default, species)
+
+    # When the animals move through the whole flight
     for t, pos in snapshots(default):
+        # Then home stays outside every ring, and at least 100 m from every animal
         clearance = np.hypot(*(pos[:, :2] - home).T)
         assert np.all(clearance >= np.maximum(ring, 100.0)), t
 
@@ -91,12 +100,17 @@ def rasterize(pos, radius, north0, east0, cell, shape):
 def test_a_safe_path_between_every_pair_of_mission_points_exists_at_all_times(default, species):
     """Every keep-out grown by 20 m (track noise + stopping distance): home and
     every waypoint are free, and connected, at every moment of the flight."""
+
+    # Given every keep-out grown by 20 m, home and the waypoints, on a 10 m grid
     cell, north0, east0, shape = 10.0, -900.0, -400.0, (190, 170)
     radius = keep_out_m(default, species, margin_m=20.0)
     points = [(default.vehicle.north_m, default.vehicle.east_m)]
     points += [(w.north_m, w.east_m) for w in default.mission.waypoints]
     cells = [(int((n - north0) // cell), int((e - east0) // cell)) for n, e in points]
+
+    # When the animals move through the whole flight
     for t, pos in snapshots(default, 10.0):
+        # Then each leg's ends stay free and A* finds a safe path between them
         blocked = rasterize(pos, radius, north0, east0, cell, shape)
         for a, b in zip(cells, cells[1:]):
             assert not blocked[a] and not blocked[b], t
@@ -118,18 +132,28 @@ def test_random_walkers_of_the_default_scenario_start_inside_their_bounds(defaul
 # --- the test scenarios -----------------------------------------------------------
 
 def test_approaching_animal_walks_through_the_hover_point(species):
+    # Given the approaching-animal scenario and its hover point
     s = load_scenario(scenarios_dir() / "approaching_animal.yaml", species)
     hover = np.array([s.mission.waypoints[0].north_m, s.mission.waypoints[0].east_m])
+
+    # When its animal walks
     distances = [float(np.hypot(*(pos[0, :2] - hover))) for _, pos in snapshots(s, 1.0)]
+
+    # Then it starts outside the caution ring and would walk straight through the drone
     assert distances[0] >= 200.0                      # starts outside the caution ring
     assert min(distances) < 2.0                       # would walk straight through the drone
 
 
 def test_goal_in_zone_blocks_a_waypoint_for_a_while_then_clears_it(species):
+    # Given the goal-in-zone scenario and its second waypoint
     s = load_scenario(scenarios_dir() / "goal_in_zone.yaml", species)
     goal = np.array([s.mission.waypoints[1].north_m, s.mission.waypoints[1].east_m])
     radius = species.get(s.animals[0].species).alert_radius_m
+
+    # When its animal moves
     inside = [(t, float(np.hypot(*(pos[0, :2] - goal))) < radius) for t, pos in snapshots(s, 1.0)]
+
+    # Then the waypoint starts inside the keep-out, is blocked for a few minutes, and stays clear after
     blocked_until = max(t for t, blocked in inside if blocked)
     assert inside[0][1] and 150.0 <= blocked_until <= 300.0
     assert not any(blocked for t, blocked in inside if t > blocked_until)
@@ -186,12 +210,17 @@ def test_scenario_typos_and_bad_values_name_the_file_and_key(species, path, valu
     assert err.value.file == "bad.yaml" and err.value.key == key, str(err.value)
 
 
-def test_loading_a_file_names_it_in_errors(tmp_path, species):
+def test_a_bad_scenario_file_is_refused_naming_the_file_key_and_why(tmp_path, species):
+    # Given a scenario file with a negative walking speed
     path = tmp_path / "typo.yaml"
     path.write_text(yaml.safe_dump(with_(("animals", 0, "motion"), {"model": "waypoints", "speed_m_s": -2,
                                                                       "waypoints": [[0, 0]]})))
+
+    # Then loading it fails, naming the file, the key and why
     with pytest.raises(ConfigError, match=r"^typo\.yaml: animals\[0\]\.motion\.speed_m_s: must be >= 0"):
         load_scenario(path, species)
+
+    # And a file that is not YAML fails as invalid YAML
     (tmp_path / "broken.yaml").write_text("origin: {lat_deg: [\n")
     with pytest.raises(ConfigError, match="invalid YAML"):
         load_scenario(tmp_path / "broken.yaml", species)
@@ -201,6 +230,8 @@ def test_flying_the_default_survey_straight_through_disturbs_the_elephants(defau
     """The classic-A* case the demo compares against: climb at home, then fly
     the waypoints in straight lines at cruise speed, ignoring the animals."""
     from sim.judge import Judge
+
+    # Given the demo scenario, its animals and the judge
     m = default.mission
     field = AnimalField(default.animals, seed=default.seed)
     judge = Judge.for_field(field, species)
@@ -215,6 +246,7 @@ def test_flying_the_default_survey_straight_through_disturbs_the_elephants(defau
         field.advance(t, pos)
         judge.step(t, pos, vel, field.positions())
 
+    # When the drone climbs at home, then flies the waypoints in straight lines at cruise speed
     while pos[2] > -m.takeoff_alt_m:
         advance((0.0, 0.0, -2.0))
     for (n0, e0), (n1, e1) in zip(legs, legs[1:]):
@@ -222,6 +254,8 @@ def test_flying_the_default_survey_straight_through_disturbs_the_elephants(defau
         vel = (m.cruise_speed_m_s * (n1 - n0) / length, m.cruise_speed_m_s * (e1 - e0) / length, 0.0)
         for _ in range(int(length / m.cruise_speed_m_s / dt)):
             advance(vel)
+
+    # Then it disturbs the elephants
     disturbed = {e.species for e in judge.disturbances()}
     assert "african_elephant" in disturbed
     assert judge.protocol_events()                      # and far too fast in the rings

@@ -86,42 +86,59 @@ def running():
 
 
 def test_udpout_sends_to_the_client_and_reads_its_replies_on_the_same_socket(running):
+    # Given a sim sending to a client's socket
     sock = listener()
     port = sock.getsockname()[1]
     world = World("px4", ORIGIN)
     running(world, [f"udpout:127.0.0.1:{port}"])
     codec = Codec(245, 191)
+
+    # When the client hears a heartbeat and asks the sender for AUTOPILOT_VERSION
     messages, sim_addr = receive(sock, codec, 3.0, lambda ms: any(m.get_type() == "HEARTBEAT" for m in ms))
     assert any(m.get_type() == "HEARTBEAT" for m in messages) and sim_addr is not None
     sock.sendto(codec.encode(d.MAVLink_command_long_message(1, 1, d.MAV_CMD_REQUEST_MESSAGE, 0,
                                                             d.MAVLINK_MSG_ID_AUTOPILOT_VERSION,
                                                             0, 0, 0, 0, 0, 0)), sim_addr)
+
+    # Then the sim answers on the same socket
     messages, _ = receive(sock, codec, 3.0, lambda ms: any(m.get_type() == "AUTOPILOT_VERSION" for m in ms))
     assert any(m.get_type() == "AUTOPILOT_VERSION" for m in messages)
     sock.close()
 
 
 def test_udpin_stays_silent_until_a_peer_speaks_then_answers_it(running):
+    # Given a sim listening on a port
     port = free_udp_port()
     world = World("px4", ORIGIN)
     running(world, [f"udpin:127.0.0.1:{port}"])
     sock = listener()
     codec = Codec(245, 191)
+
+    # Then it stays silent while nobody has spoken
     assert receive(sock, codec, 0.5)[0] == []
+
+    # When a ground station sends it a heartbeat
     sock.sendto(codec.encode(d.MAVLink_heartbeat_message(d.MAV_TYPE_GCS, d.MAV_AUTOPILOT_INVALID,
                                                          0, 0, 0, 3)), ("127.0.0.1", port))
+
+    # Then it answers that peer
     messages, _ = receive(sock, codec, 3.0, lambda ms: any(m.get_type() == "HEARTBEAT" for m in ms))
     assert any(m.get_type() == "HEARTBEAT" for m in messages)
     sock.close()
 
 
 def test_several_endpoints_at_once_each_with_its_profile(running):
+    # Given a sim sending to an onboard API client and to a ground station on the normal profile
     api, gcs = listener(), listener()
     world = World("px4", ORIGIN, param_overrides={"SIM_EKF_READY_T": 0.0})
     running(world, [f"udpout:127.0.0.1:{api.getsockname()[1]}",
                     f"udpout:127.0.0.1:{gcs.getsockname()[1]},normal"])
+
+    # When both listen for 0.6 s
     a, _ = receive(api, Codec(245, 191), 0.6)
     g, _ = receive(gcs, Codec(255, 190), 0.6)
+
+    # Then the onboard client gets far more position messages, and the ground station its heartbeats
     count = lambda ms, name: sum(1 for m in ms if m.get_type() == name)   # noqa: E731
     assert count(a, "LOCAL_POSITION_NED") > 5 * max(1, count(g, "LOCAL_POSITION_NED"))
     assert count(g, "HEARTBEAT") >= 1
@@ -130,12 +147,17 @@ def test_several_endpoints_at_once_each_with_its_profile(running):
 
 
 def test_speed_runs_k_times_real_time_with_sim_timestamps(running):
+    # Given a sim running at ten times real time
     sock = listener()
     world = World("px4", ORIGIN)
     start = time.monotonic()
     running(world, [f"udpout:127.0.0.1:{sock.getsockname()[1]}"], speed=10.0)
+
+    # When a client listens for half a second of wall time
     messages, _ = receive(sock, Codec(245, 191), 0.5)
     wall = time.monotonic() - start
+
+    # Then the sim's timestamps have advanced about ten times as far
     stamps = [m.time_boot_ms for m in messages if m.get_type() == "ATTITUDE"]
     assert stamps and stamps[-1] / 1000.0 == pytest.approx(10.0 * wall, rel=0.3)
     sock.close()
@@ -143,6 +165,7 @@ def test_speed_runs_k_times_real_time_with_sim_timestamps(running):
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_the_sim_command_stops_cleanly_on_a_signal_and_writes_the_report(tmp_path, sig):
+    # Given the sim command sending telemetry to a client
     sock = listener()
     report = tmp_path / "report.json"
     proc = subprocess.Popen(
@@ -150,6 +173,7 @@ def test_the_sim_command_stops_cleanly_on_a_signal_and_writes_the_report(tmp_pat
          "--report", str(report), "--log-level", "WARNING"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "PYTHONUNBUFFERED": "1"})
     try:
+        # When it gets the signal, once telemetry flows
         messages, _ = receive(sock, Codec(245, 191), 10.0, lambda ms: len(ms) > 10)
         assert messages, proc.stderr.read1().decode() if proc.poll() is not None else "no telemetry"
         proc.send_signal(sig)
@@ -158,6 +182,8 @@ def test_the_sim_command_stops_cleanly_on_a_signal_and_writes_the_report(tmp_pat
         if proc.poll() is None:
             proc.kill()
         sock.close()
+
+    # Then it exits cleanly and writes a report of the flight so far, printing its summary
     assert proc.returncode == 0, err.decode()
     data = json.loads(report.read_text())
     assert data["scenario"] == "default" and data["sim_time_s"] > 0
