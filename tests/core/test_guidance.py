@@ -55,7 +55,10 @@ def speed3(sp) -> float:
 
 
 def test_on_an_open_path_the_setpoint_moves_along_it_at_cruise_speed():
+    # When the vehicle follows an open straight path
     out = guidance().follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 20), 0.0)
+
+    # Then the setpoint moves along it at cruise speed, a lead time ahead of the vehicle
     sp = out.setpoint
     assert (sp.v_north_m_s, sp.v_east_m_s) == pytest.approx((0.0, 5.0))
     assert (sp.north_m, sp.east_m) == pytest.approx((0.0, 20.5))      # speed × lead_time ahead
@@ -63,16 +66,26 @@ def test_on_an_open_path_the_setpoint_moves_along_it_at_cruise_speed():
 
 
 def test_feed_forward_points_at_the_carrot_so_the_vehicle_rejoins_the_path():
+    # When the vehicle is 3 m off a straight path
     sp = guidance().follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(3.0, 20), 0.0).setpoint
+
+    # Then its velocity points back toward the line and onward, at cruise speed
     assert sp.v_north_m_s < 0 < sp.v_east_m_s                    # back toward the line, onward
     assert math.hypot(sp.v_north_m_s, sp.v_east_m_s) == pytest.approx(5.0)
 
 
 def test_vehicle_brakes_to_a_stop_at_the_end_and_reports_arrival():
+    # Given a 100 m path
     g = guidance()
     path = plan([(0, 0, ALT), (0, 100, ALT)])
+
+    # When the vehicle is 3 m from its end
     near = g.follow(path, at(0, 97), 0.0)
+
+    # Then it brakes as hard as its acceleration limit allows to stop there
     assert near.limited_by == "path_end" and near.speed_limit_m_s == pytest.approx(math.sqrt(2 * 1.5 * 3))
+
+    # And when it is at the end, it has arrived, and stops on the end point
     done = g.follow(path, at(0, 99.5), 0.0)
     assert done.arrived and not done.waiting
     assert (done.setpoint.north_m, done.setpoint.east_m) == (0.0, 100.0)
@@ -80,51 +93,80 @@ def test_vehicle_brakes_to_a_stop_at_the_end_and_reports_arrival():
 
 
 def test_when_the_goal_is_in_a_zone_guidance_waits_at_the_safe_point():
+    # Given a plan whose goal was in a zone, ending at the nearest safe point instead
     path = plan([(0, 0, ALT), (0, 60, ALT)], substituted=True)
+
+    # When the vehicle reaches that point
     out = guidance().follow(path, at(0, 59.0), 0.0)
+
+    # Then it waits there, still, and has not arrived
     assert out.waiting and not out.arrived
     assert speed3(out.setpoint) == 0.0 and out.setpoint.east_m == 60.0
 
 
 class TestCautionRing:
     def test_speed_inside_a_caution_ring_is_capped_below_the_species_max_approach_speed(self):
+        # Given a path that passes 30 m from an elk, whose caution ring is 40 m
         path = plan([(0, 0, ALT), (0, 200, ALT)], [elk(30, 100)])
+
+        # When the vehicle is inside the ring
         out = guidance().follow(path, at(0, 100), 0.0)               # 30 m from the elk, ring 40 m
+
+        # Then the caution ring caps its speed below the elk's approach speed
         assert out.limited_by == "caution_ring"
         assert speed3(out.setpoint) <= 0.8 * ELK.max_approach_speed_m_s + 1e-9
 
     def test_vehicle_is_already_slow_where_it_enters_the_ring(self):
+        # Given a path straight through an elk's caution ring
         path = plan([(0, 0, ALT), (0, 200, ALT)], [elk(0, 100)])
-        # On the ring's edge (40 m away) the braking curve has reached the cap.
+
+        # When the vehicle is on the ring's edge (40 m away)
         edge = guidance().follow(path, at(0, 60), 0.0)
+
+        # Then the braking curve has already reached the cap
         assert speed3(edge.setpoint) <= 1.6 + 1e-9
+
+        # And farther out it is slowed enough to brake to the cap by the edge
         far = guidance().follow(path, at(0, 20), 0.0)
         assert speed3(far.setpoint) <= math.sqrt(1.6 ** 2 + 2 * 1.5 * 40.0) + 1e-9
 
     def test_never_descends_inside_a_caution_ring(self):
-        # The plan wants 10 m lower; the vehicle is inside the ring, far from the standoff rule's reach
-        # (standoff 0 here), so only the ring can stop the descent.
+        # Given a plan that wants 10 m lower, and the vehicle inside the ring, far from the standoff rule's reach
+        # (standoff 0 here), so only the ring can stop the descent
         g = Guidance(CFG, standoff_m=0.0)
         path = plan([(0, 0, ALT), (0, 200, ALT + 10.0)], [elk(30, 100)])
+
+        # When the vehicle follows it
         out = g.follow(path, at(0, 100), 0.0)
+
+        # Then it does not descend, and says it held its altitude
         assert out.setpoint.v_down_m_s <= 0.0 and out.setpoint.down_m <= ALT
         assert out.altitude_held
 
     def test_climbing_inside_the_ring_counts_against_the_speed_cap(self):
+        # Given a plan that climbs 20 m, and the vehicle inside an elk's caution ring
         g = Guidance(CFG, standoff_m=0.0)
         path = plan([(0, 0, ALT), (0, 200, ALT - 20.0)], [elk(30, 100)])
+
+        # When the vehicle follows it
         sp = g.follow(path, at(0, 100), 0.0).setpoint
+
+        # Then it climbs, but within the speed cap
         assert sp.v_down_m_s < 0                                      # climbing is allowed ...
         assert speed3(sp) <= 1.6 + 1e-9                               # ... within the cap
 
     def test_every_state_near_animals_respects_cap_and_no_descent(self):
+        # Given a path past two elk
         rng = np.random.default_rng(3)
         g = guidance()
         animals = [elk(30, 100, key=1), elk(-50, 150, key=2)]
         path = plan([(0, 0, ALT), (0, 120, ALT + 5), (0, 220, ALT + 10)], animals)
+
+        # When the vehicle is at 300 random places and heights near them
         for _ in range(300):
             n, e = rng.uniform(-60, 60), rng.uniform(0, 220)
             d = ALT + rng.uniform(-10, 10)
+            # Then it never flies over the top speed, and inside a ring never over the approach speed nor down
             sp = g.follow(path, at(n, e, d), 0.0).setpoint
             near = min(math.hypot(n - a.north_m, e - a.east_m) for a in animals)
             assert speed3(sp) <= CFG.max_speed_m_s + 1e-9
@@ -135,83 +177,137 @@ class TestCautionRing:
 
 class TestAltitudeStandoff:
     def test_altitude_changes_wait_until_every_animal_is_beyond_the_standoff(self):
+        # Given a plan that climbs 30 m, and an elk 80 m away, within the 100 m standoff
         path = plan([(0, 0, -10.0), (0, 500, ALT)], [elk(0, 80)])
+
+        # When the vehicle follows it
         near = guidance().follow(path, at(0, 0, -10.0), 0.0)           # elk 80 m away < 100 m
+
+        # Then it holds its altitude
         assert near.altitude_held
         assert near.setpoint.down_m == -10.0 and near.setpoint.v_down_m_s == 0.0
 
     def test_away_from_animals_the_vehicle_climbs_at_a_limited_rate(self):
+        # Given a plan that climbs 30 m, and the only elk 300 m away
         path = plan([(0, 0, -10.0), (0, 500, ALT)], [elk(0, 300)])
+
+        # When the vehicle follows it
         out = guidance().follow(path, at(0, 0, -10.0), 0.0)
+
+        # Then it climbs at its climb-rate limit toward the plan's altitude
         assert not out.altitude_held
         assert out.setpoint.v_down_m_s == pytest.approx(-CFG.max_climb_m_s)
         assert -10.0 > out.setpoint.down_m >= ALT
 
     def test_descent_away_from_animals_is_limited_by_max_descent(self):
+        # When the vehicle follows a plan down 30 m, away from animals
         out = guidance().follow(plan([(0, 0, ALT), (0, 500, -10.0)]), at(0, 0, ALT), 0.0)
+
+        # Then it descends at its descent-rate limit
         assert out.setpoint.v_down_m_s == pytest.approx(CFG.max_descent_m_s)
 
 
 class TestYaw:
     def test_along_track_yaw_is_the_heading_of_motion(self):
+        # When the vehicle follows a path north-east
         sp = guidance().follow(plan([(0, 0, ALT), (100, 100, ALT)]), at(0, 0), 0.0).setpoint
+
+        # Then it faces north-east
         assert sp.yaw_rad == pytest.approx(math.pi / 4)
 
     def test_toward_animal_yaw_points_at_the_nearest_animal(self):
+        # Given yaw toward animals, and two elk, the nearest due south
         g = guidance(replace(CFG, yaw_mode="toward_animal"))
         path = plan([(0, 0, ALT), (0, 300, ALT)], [elk(-100, 50, key=1), elk(300, 300, key=2)])
+
+        # When the vehicle follows the path
         sp = g.follow(path, at(0, 50), 0.0).setpoint
+
+        # Then it faces the nearest elk
         assert sp.yaw_rad == pytest.approx(math.pi)                   # due south
 
     def test_toward_animal_without_animals_falls_back_to_along_track(self):
+        # Given yaw toward animals, and no animal
         g = guidance(replace(CFG, yaw_mode="toward_animal"))
+
+        # When the vehicle follows a path east
         sp = g.follow(plan([(0, 0, ALT), (0, 300, ALT)]), at(0, 50), 0.0).setpoint
+
+        # Then it faces along the path
         assert sp.yaw_rad == pytest.approx(math.pi / 2)
 
     def test_standing_still_keeps_the_current_yaw(self):
+        # When the vehicle stands at the end of its path
         out = guidance().follow(plan([(0, 0, ALT), (0, 100, ALT)]), at(0, 100, yaw=1.0), 0.0)
+
+        # Then it keeps its heading
         assert out.setpoint.yaw_rad == 1.0
 
 
 class TestClamp:
     def test_setpoints_never_leave_the_geofence_box(self):
+        # Given a small geofence, 30 m high at most
         g = guidance(replace(CFG, geofence=GeofenceConfig(north_min_m=-10, north_max_m=10, east_min_m=0,
                                                           east_max_m=50, altitude_min_m=5, altitude_max_m=30)))
+
+        # When the vehicle at the fence wall follows a path that leads out, 40 m up
         out = g.follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 50, -30.0), 0.0).setpoint
+
+        # Then the setpoint stays on the wall with no push outward, and at the fence's ceiling
         assert out.east_m == 50.0 and out.v_east_m_s == 0.0          # at the wall, no push outward
         assert out.down_m == -30.0                                    # 40 m wanted, 30 m allowed
 
     def test_clamp_limits_speed_and_vertical_rates(self):
+        # Given a setpoint far over every speed limit
         g = guidance()
         from companion.core.messages import Setpoint
+
+        # When guidance clamps it
         sp = g.clamp(Setpoint(0.0, 0.0, 0.0, ALT, 30.0, 40.0, -9.0))
+
+        # Then its speed and its climb are within the limits
         assert math.hypot(sp.v_north_m_s, sp.v_east_m_s) <= CFG.max_speed_m_s
         assert speed3(sp) <= CFG.max_speed_m_s + 1e-9
         assert sp.v_down_m_s >= -CFG.max_climb_m_s
 
     def test_cruise_above_max_speed_is_limited(self):
+        # Given a cruise speed asked above the top speed
         g = Guidance(replace(CFG, cruise_speed_m_s=8.0, max_speed_m_s=8.0), cruise_speed_m_s=12.0)
+
+        # When the vehicle follows a path
         sp = g.follow(plan([(0, 0, ALT), (0, 500, ALT)]), at(0, 10), 0.0).setpoint
+
+        # Then it flies at the top speed
         assert speed3(sp) == pytest.approx(8.0)
 
     def test_hold_is_zero_velocity_at_the_vehicle_or_a_given_point_inside_the_fence(self):
+        # When the vehicle holds
         g = guidance()
+        # Then it holds still where it is, at its heading
         sp = g.hold(at(5, 6, yaw=0.3), 2.0)
         assert (sp.north_m, sp.east_m, sp.down_m, sp.yaw_rad) == (5, 6, ALT, 0.3)
         assert speed3(sp) == 0.0 and sp.time_s == 2.0
+
+        # And a hold point outside the fence is moved inside it
         outside = g.hold(at(5, 6), 2.0, point_ned=(900, 0, ALT))
         assert outside.north_m == 500.0
 
 
 def test_closing_on_a_keep_out_slows_so_the_vehicle_could_stop_before_its_edge():
-    # A path that heads straight at the elk (a stale plan): 25 m from the elk = 5 m from its edge.
+    # Given a path that heads straight at the elk (a stale plan), and the vehicle 5 m from its keep-out's edge
     g = Guidance(replace(CFG, approach_speed_fraction=1.0), standoff_m=STANDOFF_M)
     big = Species("elk", alert_radius_m=20.0, min_altitude_m=60.0, max_approach_speed_m_s=8.0,
                   caution_radius_m=20.0, provenance="test", confidence="high")
     zones = animal_zones([elk(0, 100)], SpeciesTable({"elk": big}), flight_down_m=ALT, group_link_m=0.0)
+
+    # When the vehicle follows it
     out = g.follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 75), 0.0, zones=zones)
+
+    # Then it slows so it could stop before the edge
     assert out.limited_by == "keep_out"
     assert out.speed_limit_m_s == pytest.approx(math.sqrt(2 * 1.5 * 5.0))
+
+    # And far from the elk it flies at speed
     assert speed3(g.follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 120), 0.0, zones=zones).setpoint) > 4.9
 
 
@@ -222,61 +318,95 @@ def test_non_finite_vehicle_state_is_a_typed_error():
 
 class TestCommandSmoothing:
     def test_a_replan_that_flips_the_direction_turns_the_command_at_max_accel(self):
+        # Given a vehicle flying east
         g = guidance()
         east = plan([(0, 0, ALT), (0, 200, ALT)])
         north = plan([(0, 20, ALT), (200, 20, ALT)])
+
+        # When the next plan turns it north
         first = g.follow(east, at(0, 20), 0.0).setpoint
         second = g.follow(north, at(0, 20), 0.05).setpoint
+
+        # Then the command turns at the acceleration limit, not at once
         change = math.hypot(second.v_north_m_s - first.v_north_m_s, second.v_east_m_s - first.v_east_m_s)
         assert change == pytest.approx(CFG.max_accel_m_s2 * 0.05)
 
     def test_the_speed_limit_holds_at_once_even_while_the_command_turns(self):
+        # Given a vehicle flying 5 m/s east
         g = guidance()
         g.follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 20), 0.0)          # 5 m/s east
+
+        # When the next plan puts it inside a caution ring
         inside = plan([(0, 0, ALT), (0, 200, ALT)], [elk(30, 40)])           # now inside a ring
+
+        # Then the ring's speed cap holds at once, while the command turns
         sp = g.follow(inside, at(0, 20), 0.05).setpoint
         assert speed3(sp) <= 1.6 + 1e-9
 
     def test_a_stale_last_command_is_forgotten(self):
+        # Given a vehicle that flew east 5 s ago
         g = guidance()
         g.follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 20), 0.0)
+
+        # When the next plan says north
         sp = g.follow(plan([(0, 20, ALT), (200, 20, ALT)]), at(0, 20), 5.0).setpoint
+
+        # Then it flies north at cruise speed at once: the old command is forgotten
         assert (sp.v_north_m_s, sp.v_east_m_s) == pytest.approx((5.0, 0.0))
 
     def test_after_a_hold_the_command_starts_from_rest(self):
+        # Given a vehicle that held still
         g = guidance()
         g.hold(at(0, 20), 0.0)
+
+        # When it follows a path
         sp = g.follow(plan([(0, 0, ALT), (0, 200, ALT)]), at(0, 20), 0.1).setpoint
+
+        # Then its command grows from rest at the acceleration limit
         assert math.hypot(sp.v_north_m_s, sp.v_east_m_s) == pytest.approx(CFG.max_accel_m_s2 * 0.1)
 
 
 def test_rings_are_widened_by_the_buffer_and_the_tracks_uncertainty():
+    # Given a 5 m ring buffer, and an elk tracked with 4 m of uncertainty:
+    # its 40 m ring + 5 m buffer + 2 x 4 m sigma = 53 m
     g = Guidance(CFG, standoff_m=STANDOFF_M, ring_buffer_m=5.0, sigma_scale=2.0)
     noisy = PredictedAnimal((0, 1), "elk", 1.0, 0.0, 0.0, 100.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0)
     path = plan([(0, 0, ALT), (0, 200, ALT)], [noisy])
-    # 40 m ring + 5 m buffer + 2 x 4 m sigma = 53 m: at 50 m the approach speed already applies.
+
+    # When the vehicle is 50 m from the elk
     out = g.follow(path, at(0, 50), 0.0)
+
+    # Then the approach speed already applies
     assert out.limited_by == "caution_ring" and speed3(out.setpoint) <= 1.6 + 1e-9
 
 
 def test_the_yaw_command_turns_no_faster_than_the_yaw_rate_limit():
+    # Given yaw toward animals, and a vehicle facing an elk due north
     g = guidance(replace(CFG, yaw_mode="toward_animal"))
     path = [(0, 0, ALT), (0, 300, ALT)]
     assert g.follow(plan(path, [elk(100, 50)]), at(0, 50), 0.0).setpoint.yaw_rad == pytest.approx(0.0)
-    # The animal to watch is now due south: the command turns, it does not flip.
+
+    # When the animal to watch is now due south
+    # Then the command turns at the yaw-rate limit, it does not flip
     step = math.radians(CFG.max_yaw_rate_deg_s) * 0.05
     yaws = [g.follow(plan(path, [elk(-100, 50)]), at(0, 50), 0.05 * k).setpoint.yaw_rad for k in range(1, 6)]
     assert [abs(y) for y in yaws] == pytest.approx([step * k for k in range(1, 6)])
-    # After a pause longer than the memory, the new heading is taken at once.
+
+    # And after a pause longer than the memory, the new heading is taken at once
     assert g.follow(plan(path, [elk(-100, 50)]), at(0, 50), 5.0).setpoint.yaw_rad == pytest.approx(math.pi)
 
 
 def test_a_caution_ring_stays_in_force_for_a_while_after_its_track_drops_out():
+    # Given a caution ring remembered for 3 s, and a vehicle inside it
     g = guidance(replace(CFG, ring_memory_s=3.0))
     path = [(0, 0, ALT), (0, 300, ALT)]
     assert speed3(g.follow(plan(path, [elk(30, 100)]), at(0, 100), 0.0).setpoint) <= 1.6 + 1e-9
-    # The detector loses the elk for a moment: no zone at all in the next plans.
+
+    # When the detector loses the elk for a moment: no zone at all in the next plans
     for t in (0.5, 1.0, 2.9):
         out = g.follow(plan(path), at(0, 100), t)
+        # Then the ring still caps the speed for 3 s
         assert out.limited_by == "caution_ring" and speed3(out.setpoint) <= 1.6 + 1e-9
+
+    # And after that the vehicle cruises again
     assert g.follow(plan(path), at(0, 100), 3.5).limited_by == "cruise"

@@ -60,16 +60,22 @@ def ascii_zones(picture: str, cell_m: float = 1.0) -> tuple[list[StaticZone], di
 
 
 def test_path_goes_around_an_animal_and_its_straight_legs_keep_the_keep_out():
+    # When a path is planned past a vole on the line
     plan = planner().plan((0, 0, ALT), (0, 40, ALT), [vole(0.5, 20)])
+
+    # Then its straight legs keep the vole's 5 m keep-out, by a short detour, with nothing escaped or replaced
     assert clearance(plan, 0.5, 20) >= 5.0
     assert plan.length_m < 45.0                      # a detour, not a tour
     assert not (plan.start_escaped or plan.goal_substituted or plan.goal_clipped)
 
 
 def test_random_herds_never_see_a_path_inside_their_keep_out():
+    # Given 40 random herds of six voles between start and goal
     rng = np.random.default_rng(7)
     p = planner(replace(EXACT, window_margin_m=25.0))
     checked = 0
+
+    # When a path is planned through each
     for _ in range(40):
         animals = [vole(float(n), float(e), key=k)
                    for k, (n, e) in enumerate(rng.uniform([-20, 5], [20, 55], size=(6, 2)))]
@@ -81,13 +87,18 @@ def test_random_herds_never_see_a_path_inside_their_keep_out():
         except NoPath:
             continue
         checked += 1
+
+        # Then no leg of any path enters a vole's keep-out, and most herds leave a way through
         for a in animals:
             assert clearance(plan, a.north_m, a.east_m) >= 5.0, (a, plan.waypoints_ned)
     assert checked >= 20
 
 
 def test_plan_starts_at_the_vehicle_and_ends_exactly_at_the_goal_at_the_goal_altitude():
+    # When a path is planned across an open field
     plan = planner().plan((0.3, 0.7, -5.0), (10.2, 30.9, ALT), [])
+
+    # Then it starts at the vehicle, ends exactly at the goal at the goal's altitude, in one straight leg
     assert plan.waypoints_ned[0].tolist() == [0.3, 0.7, -5.0]
     assert plan.waypoints_ned[-1].tolist() == [10.2, 30.9, ALT]
     assert plan.goal_ned == (10.2, 30.9, ALT) and plan.reaches_goal
@@ -96,30 +107,38 @@ def test_plan_starts_at_the_vehicle_and_ends_exactly_at_the_goal_at_the_goal_alt
 
 
 def test_moving_animal_sweep_blocks_its_future_path():
-    # A vole 25 m south of the line walks north at 2 m/s: within the horizon it crosses the line.
+    # Given a vole 25 m south of the line walking north at 2 m/s: within the horizon it crosses the line
     #
     #      S . . . . . . . . . ^ . . . . . . . . . G      north 0
     #                          |
     #                          V   (north -25, walking north)
-    # The drone is fast (10 m/s): it could meet the vole anywhere along its track.
+    # and a fast drone (10 m/s) that could meet the vole anywhere along its track
     walker = vole(-25.0, 20.0, vn=2.0)
     wide = replace(EXACT, window_margin_m=40.0)
+
+    # When a path is planned along the line
     plan = planner(wide, speed_m_s=10.0).plan((0, 0, ALT), (0, 40, ALT), [walker], now=0.0)
-    # Every point the vole will occupy over the horizon keeps its keep-out.
+
+    # Then every point the vole will occupy over the horizon keeps its keep-out
     for t in np.linspace(0.0, 20.0, 41):
         assert clearance(plan, -25.0 + 2.0 * t, 20.0) >= 5.0
-    # Standing still at the same spot it would not be in the way at all.
+
+    # And standing still at the same spot the vole would not be in the way at all
     still = planner(wide, speed_m_s=10.0).plan((0, 0, ALT), (0, 40, ALT), [vole(-25.0, 20.0)], now=0.0)
     assert len(still.waypoints_ned) == 2 and plan.length_m > still.length_m
 
 
 def test_animal_walking_at_the_drone_makes_the_plan_escape_the_shortest_way_out():
-    # The vole is 2 m north of the drone, inside its 5 m keep-out.
+    # Given a vole 2 m north of the drone, inside its 5 m keep-out
+    # When a path is planned
     plan = planner().plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), [vole(2.5, 0.5)])
+
+    # Then it starts by escaping
     assert plan.start_escaped
     first_free = next(c for c in plan.cells if not plan.blocked[tuple(c)])
     n, e = plan.grid.cell_to_world(*first_free)
-    # The escape heads away from the vole (south) and is about as short as possible.
+
+    # And the escape heads away from the vole (south), is about as short as possible, and keeps the keep-out after
     assert n < 0.5
     assert math.hypot(n - 0.5, e - 0.5) <= 5.0 - 2.0 + 2 * 2.2 + 1.0
     assert clearance_after_escape(plan, 2.5, 0.5) >= 5.0
@@ -138,7 +157,10 @@ def clearance_after_escape(plan, north, east) -> float:
 
 
 def test_goal_inside_a_zone_is_replaced_by_the_nearest_safe_point():
+    # When the goal is 2 m from a vole, inside its keep-out
     plan = planner().plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), [vole(0.5, 42.5)])
+
+    # Then it is replaced by the nearest safe point, at the goal's altitude, and the path keeps the keep-out
     assert plan.goal_substituted and not plan.reaches_goal
     end_n, end_e, end_d = plan.goal_ned
     assert end_d == ALT
@@ -148,8 +170,13 @@ def test_goal_inside_a_zone_is_replaced_by_the_nearest_safe_point():
 
 
 def test_classic_mode_blocks_only_each_animals_own_cell():
+    # Given the classic planner (n = 0)
     classic = planner(replace(EXACT, classic=True))
+
+    # When it plans past a vole on the line
     plan = classic.plan((0.5, 0.5, ALT), (0.5, 40.5, ALT), [vole(0.5, 20.5)])
+
+    # Then the path brushes past the animal, whose cell alone is blocked besides the fence
     assert clearance(plan, 0.5, 20.5) < 2.0                   # brushes past the animal
     assert plan.blocked[plan.grid.world_to_cell(0.5, 20.5)]
     animal_cells = plan.blocked.copy()
@@ -159,23 +186,36 @@ def test_classic_mode_blocks_only_each_animals_own_cell():
 
 
 def test_overflight_above_min_altitude_is_not_blocked_where_the_species_allows_it():
+    # Given a tern, which the drone may overfly above 10 m
+    # When the drone plans at 20 m
     high = planner().plan((0, 0, -20.0), (0, 40, -20.0), [vole(0.5, 20, species="tern")])
+
+    # Then it flies straight over it
     assert len(high.waypoints_ned) == 2                       # straight over the tern
+
+    # And at 5 m it goes round
     low = planner().plan((0, 0, -5.0), (0, 40, -5.0), [vole(0.5, 20, species="tern")])
     assert clearance(low, 0.5, 20) >= 5.0
 
 
 def test_the_lower_of_vehicle_and_goal_altitude_decides_overflight():
+    # When the vehicle is above the tern's floor but the goal below it
     plan = planner().plan((0, 0, -20.0), (0, 40, -5.0), [vole(0.5, 20, species="tern")])
+
+    # Then the path goes round the tern
     assert clearance(plan, 0.5, 20) >= 5.0
 
 
 def test_position_uncertainty_grows_the_zone():
+    # When a vole's position is uncertain by 3 m, scaled by 2
     wide = planner(replace(EXACT, sigma_scale=2.0)).plan((0, 0, ALT), (0, 40, ALT), [vole(0.5, 20, sigma=3.0)])
+
+    # Then the path keeps 6 m more than the keep-out
     assert clearance(wide, 0.5, 20) >= 5.0 + 2.0 * 3.0
 
 
 def test_static_zones_drawn_as_ascii_are_avoided_and_a_closed_wall_means_no_path():
+    # Given a wall with a gap, drawn as ASCII, between start and goal
     zones, marks = ascii_zones("""
         ..........
         ....#.....
@@ -186,10 +226,16 @@ def test_static_zones_drawn_as_ascii_are_avoided_and_a_closed_wall_means_no_path
     p = planner(replace(EXACT, window_margin_m=2.0), fence=GeofenceConfig(
         north_min_m=0, north_max_m=5, east_min_m=0, east_max_m=10))
     s, g = marks["S"], marks["G"]
+
+    # When a path is planned
     plan = p.plan((*s, ALT), (*g, ALT), [], static_zones=zones)
+
+    # Then it never enters a blocked cell, and goes round the wall
     for c in plan.cells:
         assert not plan.blocked[tuple(c)]
     assert plan.length_m > 7.0                               # goes round the wall
+
+    # And a wall closed from fence to fence leaves no path
     wall, _ = ascii_zones("""
         ....#.....
         ....#.....
@@ -202,6 +248,7 @@ def test_static_zones_drawn_as_ascii_are_avoided_and_a_closed_wall_means_no_path
 
 
 def test_an_animal_at_the_drone_is_escaped_even_when_the_goal_is_cut_off():
+    # Given a wall closed from fence to fence between start and goal
     zones, marks = ascii_zones("""
         ..............#.......
         ..............#.......
@@ -214,9 +261,15 @@ def test_an_animal_at_the_drone_is_escaped_even_when_the_goal_is_cut_off():
     p = planner(replace(EXACT, window_margin_m=2.0), fence=GeofenceConfig(
         north_min_m=0, north_max_m=7, east_min_m=0, east_max_m=22))
     s, g = marks["S"], marks["G"]
+
+    # Then a free drone has no path, and holds
     with pytest.raises(NoPath):                                  # free drone, no route: hold
         p.plan((*s, ALT), (*g, ALT), [], static_zones=zones)
+
+    # When a vole comes within 2 m of the drone
     plan = p.plan((*s, ALT), (*g, ALT), [vole(s[0], s[1] - 2.0)], static_zones=zones)
+
+    # Then the plan escapes to the nearest safe point on the drone's side of the wall, out of the keep-out
     assert plan.start_escaped and plan.goal_substituted and plan.goal_unreachable
     end_n, end_e, _ = plan.goal_ned
     assert not plan.blocked[plan.grid.world_to_cell(end_n, end_e)]
@@ -225,15 +278,25 @@ def test_an_animal_at_the_drone_is_escaped_even_when_the_goal_is_cut_off():
 
 
 def test_circle_static_zone_from_config_is_avoided():
+    # Given a circular camp zone in the config
     cfg = replace(EXACT, static_zones=(StaticZone(name="camp", north_m=0.0, east_m=20.0, radius_m=6.0),))
+
+    # When a path is planned past it
     plan = planner(cfg).plan((0, 0, ALT), (0, 40, ALT), [])
+
+    # Then it keeps out of the camp
     assert clearance(plan, 0.0, 20.0) >= 6.0
 
 
 def test_the_path_never_leaves_the_geofence():
+    # Given a fence 3 m south of the line, and a vole straddling the line:
+    # going round the north side is the only way inside the fence
     fence = GeofenceConfig(north_min_m=-3, north_max_m=30, east_min_m=-3, east_max_m=60)
-    # A vole straddling the line: going round the north side is the only way inside the fence.
+
+    # When a path is planned
     plan = planner(fence=fence).plan((0, 0, ALT), (0, 40, ALT), [vole(-2.0, 20)])
+
+    # Then it stays inside the fence and keeps the vole's keep-out
     pts = plan.waypoints_ned
     assert (pts[:, 0] >= -3).all() and (pts[:, 0] <= 30).all()
     assert (pts[:, 1] >= -3).all() and (pts[:, 1] <= 60).all()
@@ -241,8 +304,13 @@ def test_the_path_never_leaves_the_geofence():
 
 
 def test_a_goal_beyond_the_window_is_approached_through_its_edge():
+    # Given a planning window 50 cells wide and no fence
     p = planner(replace(EXACT, max_window_cells=50), fence=None)
+
+    # When the goal is 500 m away
     plan = p.plan((0, 0, ALT), (0, 500, ALT), [])
+
+    # Then the plan ends at the window's edge, towards the goal, and does not reach it
     assert plan.goal_clipped and not plan.reaches_goal
     assert plan.grid.cols <= 50
     east_edge = plan.grid.origin_east_m + plan.grid.cols * plan.grid.cell_m
@@ -251,28 +319,45 @@ def test_a_goal_beyond_the_window_is_approached_through_its_edge():
 
 
 def test_cost_band_buys_extra_clearance_when_it_is_cheap():
+    # Given a vole 3 m off the line
     cfg = replace(EXACT, window_margin_m=30.0)
     animals = [vole(3.0, 20)]
+
+    # When paths are planned with and without a cost band around the keep-outs
     plain = planner(cfg).plan((0, 0, ALT), (0, 40, ALT), animals)
     banded = planner(replace(cfg, cost_band=True, cost_band_m=8.0, cost_band_weight=5.0)).plan(
         (0, 0, ALT), (0, 40, ALT), animals)
+
+    # Then the banded path keeps more than a metre further away
     assert clearance(banded, 3.0, 20) > clearance(plain, 3.0, 20) + 1.0
 
 
 def test_plan_records_zones_discs_grid_and_timings_from_an_injected_clock():
+    # Given a planner with an injected clock
     ticks = iter(range(100))
+
+    # When it plans past a vole at t = 3 s
     plan = planner(clock=lambda: next(ticks) / 1000.0).plan((0, 0, ALT), (0, 40, ALT), [vole(0.5, 20)], now=3.0)
+
+    # Then the plan records its time, the zones, the discs, a read-only grid and the step timings by that clock
     assert plan.time_s == 3.0 and [z.track_id for z in plan.zones] == [1]
     assert plan.discs and plan.blocked.shape == plan.grid.shape
     assert not plan.blocked.flags.writeable
     assert set(plan.timings_ms) == {"predict", "inflate", "search", "smooth", "total"}
     assert plan.timings_ms["total"] == pytest.approx(4.0)
+
+    # And a planner without a clock records no timings
     assert planner().plan((0, 0, ALT), (0, 40, ALT), []).timings_ms == {}
 
 
 def test_from_config_uses_the_mission_cruise_speed_for_the_stopping_distance():
+    # Given a config whose mission cruises at 6 m/s
     cfg = CompanionConfig()
+
+    # When the planner is built from it
     p = Planner.from_config(replace(cfg, mission=replace(cfg.mission, cruise_speed_m_s=6.0)), SPECIES)
+
+    # Then the stopping distance is from that speed, at the gentler of the two braking limits
     decel = min(cfg.planner.max_decel_m_s2, cfg.guidance.max_accel_m_s2)   # guidance brakes gentler
     assert p.sweep_params.stopping_m == pytest.approx(36.0 / (2 * decel))
 

@@ -67,12 +67,17 @@ def path_length(cells: np.ndarray, diag: float, cost=None) -> float:
 @FAST
 @given(maps())
 def test_octile_cost_is_the_optimal_cost_on_random_maps(case):
+    # Given a random map and the cheapest cost Dijkstra finds on it
     blocked, start, goal, _ = case
     best = ref.dijkstra(blocked.tolist(), start).get(goal)
+
+    # When there is none, A* says there is no path
     if best is None:
         with pytest.raises(NoPath):
             astar(blocked, start, goal)
         return
+
+    # When there is one, A* finds a legal path from start to goal of exactly that cost, nothing escaped or replaced
     path = astar(blocked, start, goal)
     assert path.cost == pytest.approx(best, rel=1e-12)
     assert_legal(blocked, path.cells)
@@ -84,13 +89,18 @@ def test_octile_cost_is_the_optimal_cost_on_random_maps(case):
 @FAST
 @given(maps(), st.sampled_from(["octile", "paper"]))
 def test_path_is_exactly_the_reference_astar_including_tie_breaks(case, mode):
+    # Given a random map and the path the reference A* finds on it, in either mode
     blocked, start, goal, _ = case
     diag, kind = ref.MODES[mode]
     want = ref.astar(blocked.tolist(), start, goal, diag, kind)
+
+    # When the reference finds none, neither does this A*
     if want is None:
         with pytest.raises(NoPath):
             astar(blocked, start, goal, mode=mode)
         return
+
+    # When it finds one, this A* finds the same cells at the same cost, expanding the same nodes
     got = astar(blocked, start, goal, mode=mode)
     assert [tuple(c) for c in got.cells.tolist()] == want.cells
     assert got.cost == want.cost
@@ -100,14 +110,19 @@ def test_path_is_exactly_the_reference_astar_including_tie_breaks(case, mode):
 @FAST
 @given(maps(with_cost=True))
 def test_cost_layer_paths_are_optimal_under_the_layer_and_match_the_reference(case):
+    # Given a random map with a cost layer, and the reference A* and Dijkstra on it
     blocked, start, goal, cost = case
     want = ref.astar(blocked.tolist(), start, goal, cost=cost)
     best = ref.dijkstra(blocked.tolist(), start, cost=cost).get(goal)
+
+    # When there is no path, A* says so
     if want is None:
         assert best is None
         with pytest.raises(NoPath):
             astar(blocked, start, goal, cost=cost)
         return
+
+    # When there is one, A* finds the reference's path, optimal under the layer
     got = astar(blocked, start, goal, cost=cost)
     assert got.cost == pytest.approx(best, rel=1e-12)
     assert got.cost == want.cost
@@ -116,19 +131,24 @@ def test_cost_layer_paths_are_optimal_under_the_layer_and_match_the_reference(ca
 
 
 def test_cost_layer_keeps_extra_distance_when_the_detour_is_cheap():
+    # Given an animal's hard keep-out and an expensive band around it
     blocked = np.zeros((9, 15), dtype=bool)
     blocked[4, 7] = True  # an animal's hard keep-out
     band = np.zeros(blocked.shape)
     band[2:7, 5:10] = 5.0  # expensive decay band around it
+
+    # When paths are planned with and without the band
     plain = astar(blocked, (4, 0), (4, 14))
     banded = astar(blocked, (4, 0), (4, 14), cost=band)
+
+    # Then the plain path crosses the band, and the banded path goes round it at the price it says
     assert any(band[r, c] > 0 for r, c in plain.cells)
     assert not any(band[r, c] > 0 for r, c in banded.cells)
     assert banded.cost == pytest.approx(path_length(banded.cells, math.sqrt(2), band))
 
 
 def test_no_inflation_is_classic_astar_on_the_papers_grid():
-    # n = 0: the animals are single blocked cells, nothing else changes.
+    # Given the paper's grid with n = 0: the animals are single blocked cells, nothing else changes
     blocked = grid("""
         ..............
         ..............
@@ -141,25 +161,34 @@ def test_no_inflation_is_classic_astar_on_the_papers_grid():
         ..............
         ..............
     """)
+
+    # When A* searches it in either mode
     for mode in ("octile", "paper"):
         diag, kind = ref.MODES[mode]
         want = ref.astar(blocked.tolist(), (4, 3), (5, 10), diag, kind)
         got = astar(blocked, (4, 3), (5, 10), mode=mode)
+
+        # Then it finds the reference A*'s path at the same cost
         assert [tuple(c) for c in got.cells.tolist()] == want.cells
         assert got.cost == want.cost
 
 
 def test_paper_mode_uses_diagonal_cost_1_4():
+    # Given an open grid
     blocked = np.zeros((5, 5), dtype=bool)
+
+    # Then paper mode pays 1.4 for a diagonal step, octile sqrt(2)
     assert astar(blocked, (0, 0), (4, 4), mode="paper").cost == pytest.approx(4 * 1.4)
     assert astar(blocked, (0, 0), (4, 4)).cost == pytest.approx(4 * math.sqrt(2))
 
 
 def test_paper_mode_manhattan_heuristic_can_miss_the_optimum():
-    # The Manhattan heuristic overestimates diagonal distances, so paper mode
-    # may return a longer path than the optimum; octile never does.
+    # Given 200 random maps. The Manhattan heuristic overestimates diagonal distances, so paper mode
+    # may return a longer path than the optimum; octile never does
     rng = np.random.default_rng(7)
     worse = 0
+
+    # When paper mode searches each
     for _ in range(200):
         blocked = rng.random((12, 12)) < 0.3
         blocked[0, 0] = blocked[11, 11] = False
@@ -167,59 +196,83 @@ def test_paper_mode_manhattan_heuristic_can_miss_the_optimum():
         if best is None:
             continue
         paper = astar(blocked, (0, 0), (11, 11), mode="paper")
+
+        # Then it is never better than the optimum, and on some maps worse
         assert paper.cost >= best - 1e-9
         worse += paper.cost > best + 1e-9
     assert worse > 0
 
 
 def test_a_diagonal_gap_between_two_corner_touching_cells_is_not_taken():
+    # Given two blocked cells touching only at their corners
     blocked = grid("""
         ....
         .#..
         ..#.
         ....
     """)
+
+    # When A* searches between the cells beside them
     path = astar(blocked, (2, 1), (1, 2))
+
+    # Then it goes around, not through the diagonal gap
     assert_legal(blocked, path.cells)
     assert path.cost == pytest.approx(6.0)  # around, not sqrt(2) through the gap
 
 
 def test_start_equal_to_goal_is_a_one_cell_path():
+    # When start and goal are the same cell
     path = astar(np.zeros((3, 3), dtype=bool), (1, 1), (1, 1))
+
+    # Then the path is that one cell, at no cost
     assert path.cells.tolist() == [[1, 1]]
     assert path.cost == 0.0 and path.goal == (1, 1)
 
 
 def test_same_input_gives_the_same_path_and_the_cells_are_read_only():
+    # Given a random 40 x 40 map
     rng = np.random.default_rng(3)
     blocked = rng.random((40, 40)) < 0.15
     blocked[0, 0] = blocked[39, 39] = False
+
+    # When A* searches it twice
     a = astar(blocked, (0, 0), (39, 39))
     b = astar(blocked, (0, 0), (39, 39))
+
+    # Then both paths are the same, and their cells cannot be changed
     assert np.array_equal(a.cells, b.cells) and a.cost == b.cost and a.expanded == b.expanded
     with pytest.raises(ValueError):
         a.cells[0, 0] = 5
 
 
 def test_non_contiguous_grid_views_are_accepted():
+    # Given a strided view of a random map
     rng = np.random.default_rng(4)
     big = rng.random((30, 30)) < 0.2
     view = big[::2, ::2]
     view[0, 0] = view[-1, -1] = False
+
+    # When A* searches the view, or its transpose
     want = astar(np.ascontiguousarray(view), (0, 0), (14, 14))
+
+    # Then it finds what it finds on a copy laid out in order
     assert astar(view, (0, 0), (14, 14)).cost == want.cost
     assert astar(view.T, (0, 0), (14, 14)).cost == pytest.approx(want.cost)
 
 
 def test_numpy_integers_are_accepted_as_cells():
+    # When cells are given as numpy integers
     blocked = np.zeros((4, 4), dtype=bool)
     path = astar(blocked, np.array([0, 0]), (np.int64(3), np.int32(3)))
+
+    # Then they are taken as cells
     assert path.goal == (3, 3)
 
 
 # --- awkward cases -------------------------------------------------------------
 
 def test_start_inside_a_zone_leads_out_along_the_shortest_way_then_to_the_goal():
+    # Given a start inside a zone
     blocked = grid("""
         ..........
         .#####....
@@ -227,14 +280,20 @@ def test_start_inside_a_zone_leads_out_along_the_shortest_way_then_to_the_goal()
         .#####....
         ..........
     """)
+
+    # When A* plans to a free goal
     path = astar(blocked, (2, 2), (2, 9))
+
+    # Then the path starts in the zone and ends at the goal, having escaped
     assert path.start_escaped and not path.goal_substituted
     assert tuple(path.cells[0]) == (2, 2) and tuple(path.cells[-1]) == (2, 9)
-    # leads out through blocked cells to the nearest free cell ...
+
+    # And it leads out through blocked cells to the nearest free cell ...
     first_free = next(i for i, (r, c) in enumerate(path.cells) if not blocked[r, c])
     exit_cell, exit_cost = ref.escape_cell(blocked.tolist(), (2, 2))
     assert tuple(path.cells[first_free]) == exit_cell
     assert path_length(path.cells[: first_free + 1], math.sqrt(2)) == pytest.approx(exit_cost)
+
     # ... and from there takes the optimal legal path
     assert_legal(blocked, path.cells[first_free:])
     rest = ref.dijkstra(blocked.tolist(), exit_cell)[(2, 9)]
@@ -245,25 +304,33 @@ def test_start_inside_a_zone_leads_out_along_the_shortest_way_then_to_the_goal()
 @FAST
 @given(maps(max_side=10))
 def test_escape_reaches_the_reference_exit_cell_on_random_maps(case):
+    # Given a random map whose start is blocked
     blocked, start, goal, _ = case
     blocked = blocked.copy()
     blocked[start] = True
+
+    # When there is no free cell to escape to, A* says the start is blocked
     exit_ = ref.escape_cell(blocked.tolist(), start)
     if exit_ is None:
         with pytest.raises(StartBlocked):
             astar(blocked, start, goal)
         return
+
+    # When the goal cannot be reached from the exit, there is no path
     try:
         path = astar(blocked, start, goal)
     except NoPath:
         assert goal not in ref.dijkstra(blocked.tolist(), exit_[0])
         return
+
+    # When it can, the path escapes through the exit the reference finds
     first_free = next(i for i, (r, c) in enumerate(path.cells) if not blocked[r, c])
     assert tuple(path.cells[first_free]) == exit_[0]
     assert path.start_escaped
 
 
 def test_goal_inside_alert_zone_stops_at_nearest_safe_cell():
+    # Given a goal inside an alert zone
     blocked = grid("""
         ..........
         ......###.
@@ -271,7 +338,11 @@ def test_goal_inside_alert_zone_stops_at_nearest_safe_cell():
         ......###.
         ..........
     """)
+
+    # When A* plans to it
     path = astar(blocked, (2, 0), (2, 7))
+
+    # Then it stops at the nearest free cell, along a legal path
     assert path.goal_substituted and not path.start_escaped
     assert path.goal == (2, 5)  # distance 2, the only free cell that close
     assert tuple(path.cells[-1]) == path.goal
@@ -280,6 +351,7 @@ def test_goal_inside_alert_zone_stops_at_nearest_safe_cell():
 
 
 def test_goal_substitute_ties_break_on_path_cost_then_row_major():
+    # Given a blocked goal (2, 2), whose four free cells at distance sqrt(2) tie
     blocked = grid("""
         .....
         ..#..
@@ -287,43 +359,57 @@ def test_goal_substitute_ties_break_on_path_cost_then_row_major():
         ..#..
         .....
     """)
-    # (2, 2) is blocked; its four free cells at distance sqrt(2) tie; from (0, 0)
-    # the nearest by path cost is (1, 1).
+
+    # When A* plans to it from (0, 0)
+    # Then the substitute is the nearest by path cost, (1, 1)
     assert astar(blocked, (0, 0), (2, 2)).goal == (1, 1)
-    # from the middle of the bottom edge (3, 1) and (3, 3) tie on cost: row-major wins
+
+    # And from the middle of the bottom edge, (3, 1) and (3, 3) tie on cost: row-major wins
     assert astar(blocked, (4, 2), (2, 2)).goal == (3, 1)
 
 
 @FAST
 @given(maps(max_side=10))
 def test_goal_substitute_is_the_reference_nearest_reachable_cell(case):
+    # Given a random map whose goal is blocked
     blocked, start, goal, _ = case
     blocked = blocked.copy()
     blocked[goal] = True
     if start == goal:
         return
+
+    # When A* plans to it
     path = astar(blocked, start, goal)
+
+    # Then it stops at the reachable cell the reference finds nearest, along a legal path
     assert path.goal == ref.nearest_reachable(blocked.tolist(), start, goal)
     assert path.goal_substituted
     assert_legal(blocked, path.cells)
 
 
 def test_goal_free_but_walled_off_raises_no_path():
+    # Given a free goal behind a wall
     blocked = grid("""
         ..#...
         ..#...
         ..#...
     """)
+
+    # When A* plans to it
+    # Then there is no path, and the error names start and goal
     with pytest.raises(NoPath) as err:
         astar(blocked, (0, 0), (1, 5))
     assert err.value.start == (0, 0) and err.value.goal == (1, 5)
 
 
 def test_blocked_start_or_goal_raise_typed_errors_when_escape_is_off():
+    # Given a blocked start and a blocked goal, with escape off
     blocked = grid("""
         #...
         ...#
     """)
+
+    # Then planning from the start or to the goal fails, naming which
     with pytest.raises(StartBlocked):
         astar(blocked, (0, 0), (1, 0), escape=False)
     with pytest.raises(GoalBlocked):
@@ -336,11 +422,16 @@ def test_a_grid_without_free_cells_raises_start_blocked():
 
 
 def test_start_and_goal_both_blocked_escape_then_substitute():
+    # Given a start and a goal both in zones
     blocked = grid("""
         ##.....##
         ##.....##
     """)
+
+    # When A* plans between them
     path = astar(blocked, (0, 0), (1, 8))
+
+    # Then the path escapes the one and stops short of the other
     assert path.start_escaped and path.goal_substituted
     assert tuple(path.cells[0]) == (0, 0) and path.goal == (1, 6)
 
@@ -425,26 +516,35 @@ def read_map(path: FsPath) -> np.ndarray:
 
 
 def test_all_movingai_arena_problems_solve_at_the_optimal_length():
+    # Given the 130 MovingAI arena problems
     blocked = read_map(ARENA / "arena.map")
     problems = [line.split("\t") for line in (ARENA / "arena.map.scen").read_text().splitlines()[1:]]
     assert len(problems) == 130
+
+    # When A* solves each
     for p in problems:
         sx, sy, gx, gy = map(int, p[4:8])
         path = astar(blocked, (sy, sx), (gy, gx))  # MovingAI x = column, y = row
+
+        # Then each path is legal and of the benchmark's optimal length
         assert path.cost == pytest.approx(float(p[8]), rel=1e-6), p
         assert_legal(blocked, path.cells)
 
 
 
 def test_movingai_arena_paths_are_exactly_the_reference_astar():
-    # Longer searches than the random maps: the open list grows past the
-    # kernel's short front and overflows into its heap.
+    # Given the MovingAI arena: longer searches than the random maps, where the open list grows past the
+    # kernel's short front and overflows into its heap
     blocked = read_map(ARENA / "arena.map")
     grid_list = blocked.tolist()
+
+    # When A* and the reference solve each problem
     for line in (ARENA / "arena.map.scen").read_text().splitlines()[1:]:
         sx, sy, gx, gy = map(int, line.split("\t")[4:8])
         want = ref.astar(grid_list, (sy, sx), (gy, gx))
         got = astar(blocked, (sy, sx), (gy, gx))
+
+        # Then they find the same cells at the same cost, expanding the same nodes
         assert (got.cost, got.expanded) == (want.cost, want.expanded), line
         assert [tuple(c) for c in got.cells.tolist()] == want.cells, line
 
@@ -452,10 +552,15 @@ def test_movingai_arena_paths_are_exactly_the_reference_astar():
 @settings(max_examples=25, deadline=None)
 @given(maps(max_side=48))
 def test_larger_random_maps_match_the_reference_astar(case):
+    # Given a random map up to 48 x 48, and the reference A*'s path on it
     blocked, start, goal, _ = case
     want = ref.astar(blocked.tolist(), start, goal)
     if want is None:
         return
+
+    # When A* searches it
     got = astar(blocked, start, goal)
+
+    # Then it finds the same cells at the same cost, expanding the same nodes
     assert (got.cost, got.expanded) == (want.cost, want.expanded)
     assert [tuple(c) for c in got.cells.tolist()] == want.cells
