@@ -113,15 +113,21 @@ def test_dronekit_tlog_vehicle_is_a_quadrotor_not_the_gcs(dronekit):
 
 
 def test_without_local_position_ned_the_global_fallback_matches_the_ekf_track(dronekit, tmp_path):
-    # The same log with every LOCAL_POSITION_NED record removed falls back to
-    # GLOBAL_POSITION_INT about the first fix. The two frames differ by their
-    # origins only: after a constant offset they agree to better than a metre.
+    # Given the dronekit log with every LOCAL_POSITION_NED record removed
+    # (GLOBAL_POSITION_INT about the first fix is a frame that differs from the EKF's
+    # by its origin only)
     stripped = tmp_path / "no_lpn.tlog"
     stripped.write_bytes(without_message(DRONEKIT.read_bytes(), LOCAL_POSITION_NED_ID))
+
+    # When it is read
     fallback = read_trajectory(stripped)
+
+    # Then the track falls back to GLOBAL_POSITION_INT about the first fix
     assert fallback.source == "GLOBAL_POSITION_INT about the first fix"
     assert len(fallback) == 2684           # pymavlink: GLOBAL_POSITION_INT with lat/lon != 0
     assert fallback.origin is not None
+
+    # And after a constant offset it agrees with the EKF track to better than a metre
     residual = fallback.at(dronekit.time_s) - dronekit.positions_ned()
     residual -= residual.mean(axis=0)
     assert np.abs(residual).max() < 1.0
@@ -147,15 +153,19 @@ def without_message(data: bytes, msg_id: int) -> bytes:
 # ---- fs-batt: a tlog named .log, on the ground without a GPS fix ------------------
 
 def test_content_not_the_name_decides_the_format(tmp_path):
-    # Its origin name was fs-batt.log, but it is a tlog.
+    # Given the fs-batt log, named fs-batt.log where it came from, though it is a tlog
     renamed = tmp_path / "fs-batt.log"
     renamed.write_bytes(FSBATT.read_bytes())
+
+    # Then its content, not its name, says tlog
     assert sniff(renamed) == "tlog"
 
 
 def test_a_log_without_any_fix_is_a_clear_error_that_still_carries_what_was_read():
-    # pymavlink: 26 GLOBAL_POSITION_INT all lat=lon=0, GPS_RAW_INT fix_type 1,
-    # no LOCAL_POSITION_NED; 1280 messages of 31 types over 20.235 s.
+    # Given a log whose 26 GLOBAL_POSITION_INT are all lat=lon=0, GPS_RAW_INT fix_type 1,
+    # no LOCAL_POSITION_NED; 1280 messages of 31 types over 20.235 s (pymavlink)
+    # When it is read
+    # Then there is no usable position, and the error names the file and carries what was read
     with pytest.raises(NoPosition, match="no usable position") as caught:
         read_trajectory(FSBATT)
     err = caught.value
@@ -267,67 +277,97 @@ def test_cubeorange_vtol_is_warned_about_and_its_early_samples_do_not_underflow(
 # ---- damage: truncation, corrupt bytes, not a log at all --------------------------
 
 def test_a_truncated_tlog_replays_up_to_the_cut(quadplane, tmp_path):
+    # Given a tlog cut in the middle of a record, about t = 100 s
     data = QUADPLANE.read_bytes()
     cut = tmp_path / "cut.tlog"
     cut.write_bytes(data[:len(data) // 2 + 5])        # mid-record, about t = 100 s
+
+    # When it is read
     t = read_trajectory(cut)
+
+    # Then it says it was cut inside a record, and ends early
     assert t.stats.truncated
     assert any("ends inside a record" in w for w in t.warnings)
     assert 0 < len(t) < len(quadplane)
     assert t.time_s[-1] < quadplane.time_s[-1]
-    # Up to the cut it is the same track.
+
+    # And up to the cut it is the same track
     assert np.array_equal(t.north_m, quadplane.north_m[:len(t)])
 
 
 def test_corrupt_bytes_in_a_tlog_are_skipped_and_counted(quadplane, tmp_path):
+    # Given a tlog with three 500-byte runs of random bytes written over it
     data = bytearray(QUADPLANE.read_bytes())
     rng = np.random.default_rng(5)
     for start in (100_000, 400_000, 700_000):
         data[start:start + 500] = rng.integers(0, 256, 500, dtype=np.uint8).tobytes()
     damaged = tmp_path / "damaged.tlog"
     damaged.write_bytes(bytes(data))
+
+    # When it is read
     t = read_trajectory(damaged)
+
+    # Then the corrupt chunks are counted and warned about
     assert t.stats.corrupt_chunks >= 3
     assert any("corrupt" in w for w in t.warnings)
-    # Three 500-byte holes cost a few dozen records (a position sample or
-    # two at most), not the flight.
+
+    # And three 500-byte holes cost a few dozen records (a position sample or
+    # two at most), not the flight
     assert quadplane.stats.packets - 100 < t.stats.packets < quadplane.stats.packets - 20
     assert len(quadplane) - 5 <= len(t) <= len(quadplane)
 
 
 def test_a_truncated_dataflash_log_replays_up_to_the_cut(log171, tmp_path):
+    # Given a binary DataFlash log cut a third of the way in
     data = LOG171.read_bytes()
     cut = tmp_path / "cut.bin"
     cut.write_bytes(data[:len(data) // 3 + 7])
+
+    # When it is read
     t = read_trajectory(cut)
+
+    # Then it says it was cut, and reads the same track up to the cut
     assert t.stats.truncated and any("cut" in w for w in t.warnings)
     assert 0 < len(t) < len(log171)
     assert np.array_equal(t.north_m, log171.north_m[:len(t)])
 
 
 def test_garbage_inside_a_dataflash_log_is_skipped_and_counted(log171, tmp_path):
+    # Given a binary DataFlash log with 300 bytes of zeros written over it
     data = bytearray(LOG171.read_bytes())
     data[1_000_000:1_000_300] = bytes(300)
     damaged = tmp_path / "damaged.bin"
     damaged.write_bytes(bytes(data))
+
+    # When it is read
     t = read_trajectory(damaged)
+
+    # Then the garbage is counted, and only a few samples are lost
     assert t.stats.corrupt_chunks >= 1 and t.stats.corrupt_bytes >= 250
     assert len(log171) - 10 < len(t) <= len(log171)
 
 
 def test_a_truncated_ulog_replays_up_to_the_cut(ulogs, tmp_path):
+    # Given a ULog cut halfway
     full = ulogs["px4_sitl_quad_takeoff_rtl.ulg"]
     data = PX4_RTL.read_bytes()
     cut = tmp_path / "cut.ulg"
     cut.write_bytes(data[:len(data) // 2 + 3])
+
+    # When it is read
     t = read_trajectory(cut)
+
+    # Then it says it was cut, and keeps the track before it
     assert t.stats.truncated and any("cut" in w for w in t.warnings)
     assert 0 < len(t) < len(full)
 
 
 def test_an_empty_file_is_an_error_naming_it(tmp_path):
+    # Given an empty file
     empty = tmp_path / "empty.tlog"
     empty.write_bytes(b"")
+
+    # Then reading it is an error naming it
     with pytest.raises(LogError, match="empty") as caught:
         read_trajectory(empty)
     assert caught.value.file == str(empty)
@@ -335,8 +375,11 @@ def test_an_empty_file_is_an_error_naming_it(tmp_path):
 
 @pytest.mark.parametrize("content", [b"hello, this is not a flight log\n", bytes(range(256)) * 40])
 def test_an_unknown_file_is_an_error_naming_it(tmp_path, content):
+    # Given a file that is no flight log
     junk = tmp_path / "junk.bin"
     junk.write_bytes(content)
+
+    # Then reading it is an error naming it
     with pytest.raises(LogError, match="unknown log format") as caught:
         read_trajectory(junk)
     assert str(junk) in str(caught.value)
@@ -351,28 +394,40 @@ def test_a_missing_file_or_a_directory_is_an_error_naming_it(tmp_path):
 
 @pytest.mark.parametrize("path, size", [(LOG171, 4000), (PX4_RTL, 3000), (MECHFAIL, 2500)])
 def test_a_log_cut_right_after_its_header_never_crashes(tmp_path, path, size):
-    # So little is left that there is no position at all: a LogError, not a traceback.
+    # Given a log cut so soon after its header that there is no position at all
     stub = tmp_path / ("stub" + path.suffix)
     stub.write_bytes(path.read_bytes()[:size])
+
+    # Then reading it is a LogError, not a traceback
     with pytest.raises(LogError):
         read_trajectory(stub)
 
 
 def test_undecodable_bytes_in_a_text_dataflash_log_are_skipped_and_counted(mechfail, tmp_path):
+    # Given a text DataFlash log with bytes that are not UTF-8
     data = bytearray(MECHFAIL.read_bytes())
     data[150_000:150_040] = bytes([0xFF, 0xFE] * 20)     # not UTF-8: DFReader_text alone would raise
     damaged = tmp_path / "damaged.log"
     damaged.write_bytes(bytes(data))
+
+    # When it is read
     t = read_trajectory(damaged)
+
+    # Then the bad line is counted and warned about, and a sample or two lost at most
     assert t.stats.corrupt_chunks == 1 and any("corrupt" in w for w in t.warnings)
     assert len(mechfail) - 2 <= len(t) <= len(mechfail)
 
 
 def test_a_truncated_text_dataflash_log_replays_up_to_the_cut(mechfail, tmp_path):
+    # Given a text DataFlash log cut in the middle of a line
     data = MECHFAIL.read_bytes()
     cut = tmp_path / "cut.log"
     cut.write_bytes(data[:len(data) // 2 + 11])           # mid-line
+
+    # When it is read
     t = read_trajectory(cut)
+
+    # Then it says it was cut, and keeps the track before it
     assert t.stats.truncated and any("cut" in w for w in t.warnings)
     assert 0 < len(t) < len(mechfail)
 
@@ -380,9 +435,13 @@ def test_a_truncated_text_dataflash_log_replays_up_to_the_cut(mechfail, tmp_path
 @pytest.mark.parametrize("path", [QUADPLANE, LOG171, MECHFAIL, PX4_EVENTS])
 @pytest.mark.parametrize("fraction", [0.013, 0.071])
 def test_any_cut_gives_a_trajectory_or_a_log_error_never_a_crash(tmp_path, path, fraction):
+    # Given a log cut early on
     data = path.read_bytes()
     cut = tmp_path / ("cut" + path.suffix)
     cut.write_bytes(data[:int(len(data) * fraction)])
+
+    # When it is read
+    # Then the result is a finite track, or a LogError naming the file: never a crash
     try:
         t = read_trajectory(cut)
     except LogError as exc:
@@ -417,8 +476,8 @@ def dataflash(records) -> bytes:
 
 
 def test_dataflash_prefers_pos_about_the_ekf_origin(tmp_path):
-    # ORGN (type 0 = EKF origin) at -35.0, 149.0; POS 0.0001 deg north of it
-    # (11.12 m); XKF1 says something else and must be ignored when POS exists.
+    # Given a DataFlash log with ORGN (type 0 = EKF origin) at -35.0, 149.0; POS 0.0001 deg north of it
+    # (11.12 m); and XKF1 saying something else, which must be ignored when POS exists
     log = tmp_path / "pos.bin"
     log.write_bytes(dataflash([
         (0x81, (1_000_000, b"ArduCopter V4.5.0 (abcdef12)")),
@@ -426,7 +485,11 @@ def test_dataflash_prefers_pos_about_the_ekf_origin(tmp_path):
         *[(0x82, (1_000_000 + k * 100_000, -350000000 + k * 1000, 1490000000, 610.0)) for k in range(3)],
         *[(0x83, (1_000_000 + k * 100_000, 0, 0, 0, 0, 99.0, 99.0, 99.0)) for k in range(3)],
     ]))
+
+    # When it is read
     t = read_trajectory(log)
+
+    # Then the track is POS about the EKF origin, and the firmware names the vehicle
     assert t.source == "POS about the EKF origin (ORGN)"
     assert t.origin.lat_deg == pytest.approx(-35.0) and t.origin.alt_m == pytest.approx(600.0)
     assert t.north_m == pytest.approx([0.0, 11.119, 22.239], abs=1e-3)
@@ -435,22 +498,32 @@ def test_dataflash_prefers_pos_about_the_ekf_origin(tmp_path):
 
 
 def test_dataflash_xkf1_keeps_the_first_ekf_core(tmp_path):
+    # Given a DataFlash log with XKF1 from two EKF cores
     log = tmp_path / "xkf.bin"
     log.write_bytes(dataflash([
         (0x81, (1_000_000, b"ArduCopter V4.5.0 (abcdef12)")),
         *[(0x83, (1_000_000 + k * 100_000, core, 0, 0, 0, float(k) + 10 * core, 0.0, -2.0))
           for k in range(4) for core in (0, 1)],
     ]))
+
+    # When it is read
     t = read_trajectory(log)
+
+    # Then the track is the first core's
     assert t.source == "XKF1 PN/PE/PD" and len(t) == 4
     assert t.north_m.tolist() == [0.0, 1.0, 2.0, 3.0]
 
 
 def test_an_arduplane_dataflash_log_is_warned_about(tmp_path):
+    # Given a DataFlash log of ArduPlane
     log = tmp_path / "plane.bin"
     log.write_bytes(dataflash([
         (0x81, (1_000_000, b"ArduPlane V4.5.0 (abcdef12)")),
         *[(0x83, (1_000_000 + k * 100_000, 0, 0, 0, 0, float(k), 0.0, -20.0)) for k in range(3)],
     ]))
+
+    # When it is read
     t = read_trajectory(log)
+
+    # Then it is warned about as not a multicopter
     assert t.is_multicopter is False and any("not a multicopter" in w for w in t.warnings)

@@ -78,8 +78,11 @@ def test_max_gap_finds_the_longest_hole():
 
 
 def test_first_fix_becomes_the_origin_of_a_geodetic_track():
-    # 0.001 deg of latitude is R * radians(0.001) north of the origin.
+    # Given two GPS fixes, the second 0.001 deg of latitude north (R * radians(0.001)) and 10 m higher
+    # When a track is made of them with no origin given
     t = from_geodetic([0, 1], [-35.0, -34.999], [149.0, 149.0], [600.0, 610.0], source="gps", stats=STATS)
+
+    # Then the first fix is the origin, and the second lies north of it and up: down is negative
     assert t.origin == GeoOrigin(-35.0, 149.0, 600.0)
     assert t.north_m == pytest.approx([0.0, EARTH_RADIUS_M * math.radians(0.001)], abs=1e-6)
     assert t.east_m == pytest.approx([0.0, 0.0], abs=1e-6)
@@ -87,9 +90,16 @@ def test_first_fix_becomes_the_origin_of_a_geodetic_track():
 
 
 def test_geodetic_track_about_a_given_home_and_an_explicit_down():
+    # Given a home 20 m below the fixes
     home = GeoOrigin(-35.0, 149.0, 580.0)
+
+    # When a track is made about it
     t = from_geodetic([0], [-35.0], [149.0], [600.0], origin=home, source="gps", stats=STATS)
+
+    # Then heights are measured from home
     assert t.down_m.tolist() == [-20.0]
+
+    # And a down given explicitly is taken as it is
     t = from_geodetic([0], [-35.0], [149.0], [600.0], origin=home, down_m=[-3.0], source="gps", stats=STATS)
     assert t.down_m.tolist() == [-3.0]
 
@@ -109,8 +119,11 @@ def test_mav_type_names_print_known_types_by_name_and_others_by_number():
 
 
 def test_samples_out_of_time_order_are_sorted_with_a_warning():
+    # When samples come out of time order
     t = Trajectory.from_samples([0, 2, 1, 3], [0, 2, 1, 3], [0, 0, 0, 0], [0, 0, 0, 0],
                                 vn_m_s=[0, 20, 10, 30], source="test", stats=STATS)
+
+    # Then they are sorted, with their velocities, and a warning says so
     assert t.time_s.tolist() == [0, 1, 2, 3] and t.north_m.tolist() == [0, 1, 2, 3]
     assert t.vn_m_s.tolist() == [0, 10, 20, 30]
     assert any("out of time order" in w for w in t.warnings)
