@@ -22,7 +22,10 @@ map
 
 
 def test_the_top_left_character_is_the_north_west_cell():
+    # When a small map is parsed
     m = parse_map(SMALL)
+
+    # Then the top line is the northern row, and only the '@' and the 'T' are blocked
     assert m.blocked.shape == (3, 4)
     assert m.blocked[2, 0]            # '@' on the first (northern) line
     assert m.blocked[1, 1]            # 'T' on the middle line
@@ -30,8 +33,13 @@ def test_the_top_left_character_is_the_north_west_cell():
 
 
 def test_scen_points_convert_to_row_from_the_bottom():
+    # Given a scenario line on the small map, from x, y = (0, 0) to (3, 2)
     text = "version 1\n0\tsmall.map\t4\t3\t0\t0\t3\t2\t3.82842712\n"
+
+    # When it is parsed
     (p,) = parse_scen(text)
+
+    # Then its cells count rows from the bottom, and convert back to x, y
     assert p.start == (2, 0) and p.goal == (0, 3)
     assert p.optimal_length == pytest.approx(3.82842712)
     assert from_cell(*p.start, 3) == (0, 0) and to_cell(3, 2, 3) == p.goal
@@ -69,8 +77,12 @@ def test_bad_scen_lines_are_config_errors(text):
 
 
 def test_scen_for_another_map_size_is_rejected(tmp_path):
+    # Given a scenario written for a 5 x 5 map
     f = tmp_path / "s.scen"
     f.write_text("version 1\n0\tm\t5\t5\t0\t0\t1\t1\t1.41421356\n")
+
+    # When it is loaded for the 4 x 3 map
+    # Then it is rejected
     with pytest.raises(ConfigError):
         load_scen(f, parse_map(SMALL, "small.map"))
 
@@ -82,10 +94,14 @@ def test_missing_file_is_a_config_error(tmp_path):
 
 @pytest.mark.skipif(not (DATA / "arena.map").exists(), reason="MovingAI data not present")
 def test_arena_problems_solve_at_the_files_optimal_length():
+    # Given the MovingAI arena and its 130 problems
     arena = load_map(DATA / "arena.map")
     problems = load_scen(DATA / "arena.map.scen", arena)
     assert (arena.height, arena.width) == (49, 49) and len(problems) == 130
+
+    # When A* solves each
     for p in problems:
+        # Then each start and goal is free, and the path costs the file's optimal length
         assert not arena.blocked[p.start] and not arena.blocked[p.goal]
         cost = astar(arena.blocked, p.start, p.goal, mode="octile", escape=False).cost
         assert cost == pytest.approx(p.optimal_length, rel=1e-6)

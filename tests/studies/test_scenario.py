@@ -63,7 +63,7 @@ def test_off_grid_point_is_an_error_naming_the_key():
 
 # --- obstacles ----------------------------------------------------------------------
 
-def test_obstacle_cells_and_inclusive_rectangles():
+def test_obstacles_block_single_cells_and_rectangles_corners_included():
     s = parse(base(obstacles=[{"cell": [0, 0]}, {"cells": [[1, 1], [2, 2]]}, {"rect": [[5, 8], [3, 6]]}]))
     assert s.obstacles[0, 0] and s.obstacles[1, 1] and s.obstacles[2, 2]
     assert s.obstacles[3:6, 6:9].all() and s.obstacles.sum() == 3 + 9
@@ -96,9 +96,14 @@ def test_low_confidence_animal_gets_the_unknown_row(species):
 
 
 def test_a_typo_in_an_animal_key_names_file_and_key(species):
+    # Given an animal entry with a misspelt key
     data = base(animals=[{"radius_m": 1, "at": [1, 1]}, {"radius_m": 1, "at": [2, 2]},
                          {"specis": "koala", "at": [3, 3]}])
+
+    # When the scenario is parsed
     err = error_of(data, species)
+
+    # Then the error names the file, the entry and the key
     assert err.key == "animals[2].specis"
     assert str(err).startswith("test.yaml: animals[2].specis: unknown key 'specis'")
 
@@ -125,9 +130,14 @@ def test_margin_is_added_before_rounding_up():
 
 
 def test_overflight_height_skips_only_species_that_allow_it(species):
+    # Given a weddell seal, which may be overflown above its floor, and an elephant, which may not
     animals = [{"species": "weddell_seal", "at": [5, 5]}, {"species": "african_elephant", "at": [15, 15]}]
+
+    # When the scenario is planned 40 m up, and 20 m up
     high = parse(base(grid={"rows": 200, "cols": 200}, animals=animals, inflation={"height_above_m": 40.0}), species)
     low = parse(base(grid={"rows": 200, "cols": 200}, animals=animals, inflation={"height_above_m": 20.0}), species)
+
+    # Then 40 m up only the seal is left uninflated, and 20 m up neither is
     assert [a.inflated for a in high.animals] == [False, True]
     assert [a.inflated for a in low.animals] == [True, True]
 
@@ -159,10 +169,14 @@ def test_bad_top_level_names_the_key(data, key):
 
 
 def test_load_reports_the_file_name(tmp_path):
+    # Given a scenario file with a misspelt animal key
     f = tmp_path / "paper_14x10.yaml"
     f.write_text("grid: {rows: 5, cols: 5}\nstart: [0, 0]\ngoal: [4, 4]\n"
                  "animals:\n  - {radius_m: 1, at: [2, 2]}\n  - {radius_m: 1, at: [3, 3]}\n"
                  "  - {specis: koala, at: [1, 1]}\n")
+
+    # When it is loaded
+    # Then the error starts with the file's name and the key
     with pytest.raises(ConfigError) as err:
         load_plan_scenario(f)
     assert str(err.value).startswith("paper_14x10.yaml: animals[2].specis: unknown key 'specis'")
@@ -171,16 +185,26 @@ def test_load_reports_the_file_name(tmp_path):
 # --- solving ------------------------------------------------------------------------
 
 def test_disk_path_keeps_every_animal_radius_in_cells():
+    # Given two animals between start and goal
     s = parse(base(animals=[{"radius_m": 4.0, "at": [10, 12]}, {"radius_m": 3.0, "at": [6, 20]}]))
+
+    # When the scenario is solved
     r = solve(s)
+
+    # Then the path keeps more than each animal's radius in cells, and never enters a blocked cell
     for animal, c in zip(s.animals, r.clearances):
         assert c.path_cells > animal.radius_cells
     assert not r.blocked[r.cells[:, 0], r.cells[:, 1]].any()
 
 
 def test_waypoint_legs_never_cross_a_blocked_cell():
+    # Given a wall and an animal between start and goal
     s = parse(base(obstacles=[{"rect": [[4, 10], [15, 11]]}], animals=[{"radius_m": 3.0, "at": [12, 20]}]))
+
+    # When the scenario is solved
     r = solve(s)
+
+    # Then the waypoints run from start to goal, their legs cross no blocked cell and are no longer than the path
     assert r.waypoints[0].tolist() == list(s.start) and r.waypoints[-1].tolist() == list(r.path.goal)
     for a, b in zip(r.waypoints[:-1], r.waypoints[1:]):
         assert line_is_free(r.blocked, tuple(a), tuple(b))
@@ -188,28 +212,42 @@ def test_waypoint_legs_never_cross_a_blocked_cell():
 
 
 def test_open_field_length_is_the_straight_line():
+    # When a scenario with nothing in the way is solved
     r = solve(parse(base()))
+
+    # Then the path is the straight line, in one leg
     assert r.length_m == pytest.approx(25.0) and len(r.waypoints) == 2
 
 
 def test_cost_band_buys_extra_clearance_when_it_is_cheap():
+    # Given an animal 3 m off the line
     animals = [{"radius_m": 3.0, "at": [10, 15]}]
+
+    # When the scenario is solved with and without a cost band
     hard = solve(parse(base(start=[7, 2], goal=[7, 27], animals=animals)))
     soft = solve(parse(base(start=[7, 2], goal=[7, 27], animals=animals,
                             inflation={"cost_band": {"band_m": 6.0, "weight": 2.0}})))
+
+    # Then only the banded plan carries a cost, and it keeps further away by a route no shorter
     assert soft.cost is not None and hard.cost is None
     assert soft.clearances[0].path_m > hard.clearances[0].path_m
     assert soft.length_m >= hard.length_m
 
 
 def test_goal_inside_a_keep_out_stops_at_the_nearest_safe_cell():
+    # When the goal is inside an animal's keep-out
     r = solve(parse(base(animals=[{"radius_m": 3.0, "at": [10, 26]}])))
+
+    # Then the path stops short of it, at a free cell
     assert r.path.goal_substituted
     assert not r.blocked[r.path.goal]
 
 
 def test_start_inside_a_keep_out_leads_out_first():
+    # When the start is inside an animal's keep-out
     r = solve(parse(base(animals=[{"radius_m": 3.0, "at": [10, 3]}])))
+
+    # Then the path leads out first, from the start
     assert r.path.start_escaped and r.cells[0].tolist() == [10, 2]
 
 
@@ -219,16 +257,27 @@ def test_walled_off_goal_is_no_path():
 
 
 def test_timer_is_injected_and_covers_planning():
+    # Given a timer that reads 10 s, then 10.25 s
     ticks = iter([10.0, 10.25])
+
+    # When a scenario is solved with it
     r = solve(parse(base()), timer=lambda: next(ticks))
+
+    # Then the planning took 0.25 s, and with no timer it is not timed
     assert r.seconds == pytest.approx(0.25)
     assert solve(parse(base())).seconds == 0.0
 
 
 def test_to_dict_is_plain_json():
     import json
+
+    # Given a solved scenario
     r = solve(parse(base(animals=[{"radius_m": 2.0, "at": [10, 15]}])))
+
+    # When its result is turned into a dict and through JSON
     d = json.loads(json.dumps(r.to_dict()))
+
+    # Then it comes back the same, clearance included
     assert d["length_m"] == pytest.approx(r.length_m, abs=1e-6) and d["clearance"][0]["required_m"] == 2.0
 
 
