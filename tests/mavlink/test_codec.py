@@ -50,10 +50,15 @@ def track_message(**changes):
 # ---- ANIMAL_TRACK -----------------------------------------------------------
 
 def test_animal_track_round_trips_every_field_on_the_wire():
+    # Given an ANIMAL_TRACK with every field set
     sent = dialect.MAVLink_animal_track_message(
         1_765_000_123_456_789, 4_000_000_001, b"african_elephant", 1, 1.5, -2.5, 3.5,
         -23_333_000, 348_333_000, 1501.25, 0.5, -0.25, 0.125, 2.0, 0.75, 0.5, 99.5, 3)
+
+    # When it goes over the wire
     got = wire(sent)
+
+    # Then every field comes back as sent, from the sender's ids
     assert got.get_type() == "ANIMAL_TRACK"
     for name in dialect.MAVLink_animal_track_message.fieldnames:
         assert getattr(got, name) == getattr(sent, name), name
@@ -61,22 +66,37 @@ def test_animal_track_round_trips_every_field_on_the_wire():
 
 
 def test_observation_survives_encode_and_translate_back():
+    # Given an elephant's observation
     obs = elephant()
+
+    # When it is encoded, sent and translated back
     back = c.animal_track_to_observation(wire(c.observation_to_animal_track(obs)))
+
+    # Then it is the same observation, now from the detector's component
     assert back == AnimalObservation(**{**obs.__dict__, "source_component": 191})
 
 
 def test_lost_flag_and_no_override_translate_to_lost_and_none():
+    # When a lost track without an override goes over the wire and back
     back = c.animal_track_to_observation(
         wire(c.observation_to_animal_track(elephant(lost=True, alert_radius_override_m=None))))
+
+    # Then it is lost, and has no override
     assert back.lost is True
     assert back.alert_radius_override_m is None
 
 
 def test_global_int_track_is_converted_to_local_ned_about_the_origin():
+    # Given an observation in local NED
     local = elephant(north_m=300.0, east_m=-400.0, down_m=2.0)
+
+    # When it is sent as GLOBAL_INT about an origin
     msg = wire(c.observation_to_animal_track(local, frame=PositionFrame.GLOBAL_INT, origin=ORIGIN))
+
+    # Then the message carries latitude and longitude, not x
     assert msg.frame == 5 and msg.x == 0 and msg.lat != 0
+
+    # And translated back about the same origin it is local NED again
     back = c.animal_track_to_observation(msg, ORIGIN)
     assert back.frame == PositionFrame.LOCAL_NED
     # degE7 is ~1 cm; float32 altitude about 1500 m is ~0.1 mm
@@ -86,7 +106,11 @@ def test_global_int_track_is_converted_to_local_ned_about_the_origin():
 
 
 def test_global_int_track_without_a_known_origin_is_rejected():
+    # Given a track sent as GLOBAL_INT
     msg = wire(c.observation_to_animal_track(elephant(), frame=PositionFrame.GLOBAL_INT, origin=ORIGIN))
+
+    # When no geo origin is known yet
+    # Then it is rejected, saying so
     assert c.animal_track_to_observation(msg, None) == Rejected("GLOBAL_INT track but no geo origin known yet")
 
 
@@ -124,16 +148,25 @@ def test_implausibly_fast_animal_is_rejected():
 @pytest.mark.parametrize("species, seen_as", [(b"African Elephant", "african_elephant"),
                                                (b"black-rhinoceros ", "black_rhinoceros")])
 def test_species_name_is_normalised_to_the_species_table_key(species, seen_as):
+    # Given a track whose species is spelt as a detector might
     msg = c.observation_to_animal_track(elephant())
     msg._species_raw = species
+
+    # When it goes over the wire and is translated
+    # Then the species is the table's key
     assert c.animal_track_to_observation(wire(msg)).species == seen_as
 
 
 @pytest.mark.parametrize("species", [b"", b"lion\xff", b"\x01\x02"])
 def test_unreadable_species_becomes_unknown_so_the_animal_is_still_avoided(species):
+    # Given a track whose species cannot be read
     msg = c.observation_to_animal_track(elephant())
     msg._species_raw = species
+
+    # When it goes over the wire and is translated
     back = c.animal_track_to_observation(wire(msg))
+
+    # Then the species is unknown, and the animal is still placed, so it is still avoided
     assert back.species == "unknown" and back.north_m == 120.5
 
 
@@ -156,6 +189,7 @@ def _stream(count):
 
 
 def test_garbage_between_packets_is_counted_and_following_packets_decode():
+    # Given 40 packets, each behind a run of garbage
     rng = random.Random(3)
     packets = _stream(40)
     data = bytearray()
@@ -163,8 +197,12 @@ def test_garbage_between_packets_is_counted_and_following_packets_decode():
         # garbage that includes fake start bytes and fake lengths
         garbage = bytes(rng.choice([0xFD, 0xFE, rng.randrange(256)]) for _ in range(rng.randrange(1, 30)))
         data += garbage + packet
+
+    # When the stream is decoded
     receiver = c.Codec(255, 190)
     decoded = receiver.decode(bytes(data))
+
+    # Then every packet decodes, and each run of garbage is counted
     assert [m.x for m in decoded] == [float(i) for i in range(40)]
     assert receiver.stats["packets"] == 40
     assert receiver.stats["corrupt_chunks"] == 40
@@ -172,55 +210,85 @@ def test_garbage_between_packets_is_counted_and_following_packets_decode():
 
 
 def test_packet_with_bad_crc_is_counted_and_the_next_one_still_decodes():
+    # Given a packet with a flipped byte, then a good one
     first, second = _stream(2)
     corrupted = bytearray(first)
     corrupted[12] ^= 0x55
+
+    # When both are decoded
     receiver = c.Codec(255, 190)
     decoded = receiver.decode(bytes(corrupted) + second)
+
+    # Then only the good one comes out, and the bad CRC is counted
     assert [m.x for m in decoded] == [1.0]
     assert receiver.stats["bad_crc"] >= 1
 
 
 def test_packets_split_across_reads_are_reassembled():
+    # Given five packets
     data = b"".join(_stream(5))
+
+    # When they arrive 7 bytes at a time
     receiver = c.Codec(255, 190)
     decoded = []
     for start in range(0, len(data), 7):
         decoded += receiver.decode(data[start:start + 7])
+
+    # Then all five are reassembled, and no byte is skipped
     assert len(decoded) == 5
     assert receiver.stats["skipped_bytes"] == 0
 
 
 def test_unknown_message_id_is_counted_and_kept_raw_but_not_decoded():
+    # Given a packet of a message our dialect does not know, then a known one
     foreign = ardupilotmega.MAVLink(None, 1, 1)
     ahrs = foreign.ahrs_encode(0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).pack(foreign)   # id 163, not in common
     known = _stream(1)[0]
+
+    # When both are decoded
     receiver = c.Codec(255, 190)
     packets = receiver.decode_packets(bytes(ahrs) + known)
+
+    # Then the unknown one is kept raw but not decoded, and counted
     assert [p.message is None for p in packets] == [True, False]
     assert packets[0].raw == bytes(ahrs)
     assert receiver.stats["unknown"] == 1 and receiver.stats["packets"] == 1
 
 
 def test_mavlink1_packets_decode_too():
+    # Given a heartbeat packed as MAVLink 1
     sender = c.Codec(1, 1)
     msg = dialect.MAVLink_heartbeat_message(2, 3, 81, 4, 4, 3)
     v1 = bytes(msg.pack(sender._mav, force_mavlink1=True))
     assert v1[0] == 0xFE
+
+    # When it is decoded
     [got] = c.Codec(255, 190).decode(v1)
+
+    # Then it is read like MAVLink 2
     assert got.get_type() == "HEARTBEAT" and got.custom_mode == 4
 
 
 def test_raw_bytes_of_each_packet_are_exactly_what_was_sent():
+    # Given three packets
     packets = _stream(3)
+
+    # When they are decoded
     got = c.Codec(255, 190).decode_packets(b"".join(packets))
+
+    # Then each keeps its raw bytes exactly as sent
     assert [p.raw for p in got] == packets
     assert [bytes(p.message.get_msgbuf()) for p in got] == packets
 
 
 def test_encode_numbers_packets_from_our_ids():
+    # Given a codec with our ids
     sender = c.Codec(7, 191)
+
+    # When it encodes two heartbeats
     first, second = (sender.encode(c.heartbeat_onboard_controller()) for _ in range(2))
+
+    # Then they are MAVLink 2, numbered 0 and 1, from our system and component
     assert first[0] == 0xFD and first[4] == 0 and second[4] == 1     # seq
     assert first[5] == 7 and first[6] == 191                           # sysid, compid
 
@@ -228,8 +296,11 @@ def test_encode_numbers_packets_from_our_ids():
 @settings(max_examples=300, deadline=None)
 @given(st.binary(max_size=600))
 def test_decode_never_raises_on_arbitrary_bytes(data):
+    # When arbitrary bytes are decoded
     receiver = c.Codec(255, 190)
     receiver.decode(data)
+
+    # Then nothing is raised, and a good packet after them still decodes
     receiver.decode(b"".join(_stream(1)))
     assert receiver.stats["packets"] >= 1
 
@@ -241,44 +312,71 @@ def signed_codec(key=KEY, **options):
 
 
 def test_signed_packets_verify_with_the_shared_key():
+    # Given a sender and a receiver sharing a key
     sender, receiver = signed_codec(), signed_codec()
+
+    # When the sender signs a heartbeat
     raw = sender.encode(c.heartbeat_onboard_controller())
+
+    # Then the packet carries a signature
     assert raw[2] & 0x01 and len(raw) == 12 + 9 + 13
+
+    # And the receiver verifies it
     [msg] = receiver.decode(raw)
     assert msg._signed
 
 
 def test_wrong_key_is_rejected_even_when_unsigned_is_accepted():
+    # Given a sender with another key, and a receiver that accepts unsigned packets
     sender = signed_codec(key=bytes(32))
     receiver = signed_codec(accept_unsigned=True)
+
+    # When the sender's signed packet arrives
+    # Then it is rejected and counted
     assert receiver.decode(sender.encode(c.heartbeat_onboard_controller())) == []
     assert receiver.stats["bad_signature"] == 1
 
 
 def test_unsigned_packets_are_rejected_unless_configured_or_allowlisted():
+    # Given an unsigned heartbeat and an unsigned radio status
     plain = c.Codec(1, 1)
     heartbeat = plain.encode(c.heartbeat_onboard_controller())
     radio = plain.encode(dialect.MAVLink_radio_status_message(200, 190, 90, 80, 70, 0, 0))
+
+    # When a receiver that wants signatures decodes them
     strict = signed_codec()
+
+    # Then only the radio status, which is allowlisted, comes through, and the heartbeat is counted
     assert [m.get_type() for m in strict.decode(heartbeat + radio)] == ["RADIO_STATUS"]
     assert strict.stats["unsigned_rejected"] == 1
+
+    # And a receiver that accepts unsigned packets takes both
     lenient = signed_codec(accept_unsigned=True)
     assert len(lenient.decode(heartbeat + radio)) == 2
 
 
 def test_replayed_signed_packet_is_rejected():
+    # Given a signed packet the receiver has already accepted
     sender, receiver = signed_codec(), signed_codec()
     raw = sender.encode(c.heartbeat_onboard_controller())
     assert len(receiver.decode(raw)) == 1
+
+    # When the same packet arrives again
+    # Then it is rejected as a replay and counted
     assert receiver.decode(raw) == []
     assert receiver.stats["bad_signature"] == 1
 
 
 def test_signing_clock_follows_wall_time_and_never_goes_back():
+    # Given a signing codec
     codec = signed_codec()
+
+    # When its clock is moved 10 s ahead, then back
     codec.advance_signing_clock(NOW_UNIX_S + 10)
     later = codec._mav.signing.timestamp
     codec.advance_signing_clock(NOW_UNIX_S)
+
+    # Then its signing timestamp stays at the later time
     assert codec._mav.signing.timestamp == later == (NOW_UNIX_S + 10 - 1420070400) * 100_000
 
 
@@ -295,9 +393,14 @@ IGNORE_BIT = {"v_north_m_s": 8, "v_east_m_s": 16, "v_down_m_s": 32, "yaw_rad": 1
 
 @pytest.mark.parametrize("present", list(itertools.product([False, True], repeat=5)))
 def test_setpoint_type_mask_ignores_exactly_the_none_fields_and_every_value_is_finite(present):
+    # Given a setpoint with this pattern of optional fields set
     values = {name: (0.5 + k if on else None) for k, (name, on) in enumerate(zip(OPTIONAL, present))}
     sp = Setpoint(time_s=12.345, north_m=10.0, east_m=-5.0, down_m=-20.0, **values)
+
+    # When it goes over the wire
     msg = wire(c.setpoint_to_message(sp, target_system=1, target_component=1))
+
+    # Then position is used, acceleration ignored, never FORCE_SET, each unset field ignored, every value finite
     assert msg.coordinate_frame == dialect.MAV_FRAME_LOCAL_NED
     assert msg.type_mask & 0b111 == 0                  # position always used
     assert msg.type_mask & (64 | 128 | 256) == 448     # acceleration always ignored
@@ -333,15 +436,23 @@ def test_px4_custom_mode_packs_main_in_bits_16_to_23_and_sub_in_24_to_31(main, s
 
 
 def test_px4_heartbeat_decodes_armed_flag_and_main_sub_mode():
+    # Given a PX4 heartbeat, armed, in AUTO LOITER
     msg = dialect.MAVLink_heartbeat_message(2, 12, 128 | 1 | 16, px4_custom_mode(4, 3), 4, 3)
+
+    # When it is translated
     hb = c.translate(wire(msg))
+
+    # Then it says PX4, armed, and the main and sub mode
     assert hb.is_px4 and hb.armed
     assert (hb.px4_main_mode, hb.px4_sub_mode) == (Px4MainMode.AUTO, Px4AutoSubMode.LOITER)
     assert hb.copter_mode is None and (hb.system_id, hb.component_id) == (1, 191)
 
 
 def test_ardupilot_heartbeat_decodes_copter_mode_and_disarmed():
+    # When an ArduPilot heartbeat in GUIDED, disarmed, is translated
     hb = c.translate(wire(dialect.MAVLink_heartbeat_message(2, 3, 1 | 16, CopterMode.GUIDED, 3, 3)))
+
+    # Then it says ArduPilot, disarmed, in GUIDED, with no PX4 mode
     assert hb.is_ardupilot and not hb.armed and hb.copter_mode == CopterMode.GUIDED
     assert hb.px4_main_mode is None
 
@@ -411,10 +522,15 @@ def test_gps_global_origin_gives_the_geo_origin():
 
 
 def test_home_position_gives_home_and_the_implied_ekf_origin():
+    # Given the home position 100 m north, 50 m west and 2 m up of the EKF origin
     lat, lon, alt = ORIGIN.to_geodetic(100.0, -50.0, -2.0)
     msg = dialect.MAVLink_home_position_message(round(lat * 1e7), round(lon * 1e7), round(alt * 1000),
                                                 100.0, -50.0, -2.0, [1, 0, 0, 0], 0, 0, 0)
+
+    # When it is translated
     home = c.translate(wire(msg))
+
+    # Then the EKF origin it implies is the origin, within 5 cm
     origin = home.ekf_origin()
     assert ORIGIN.to_ned(origin.lat_deg, origin.lon_deg, origin.alt_m) == pytest.approx((0, 0, 0), abs=0.05)
 
@@ -422,16 +538,26 @@ def test_home_position_gives_home_and_the_implied_ekf_origin():
 @pytest.mark.parametrize("lat_e7,lon_e7", [(900_000_001, 0), (-900_000_001, 10), (10, 1_800_000_001),
                                            (-2_000_000_000, -2_000_000_000)])
 def test_origin_outside_the_globe_is_rejected_not_used_as_the_frame(lat_e7, lon_e7):
+    # When a GPS_GLOBAL_ORIGIN off the globe arrives
     got = c.translate(wire(dialect.MAVLink_gps_global_origin_message(lat_e7, lon_e7, 0)))
+
+    # Then it is rejected as out of range, naming the message
     assert isinstance(got, Rejected) and "out of range" in got.reason and "GPS_GLOBAL_ORIGIN" in got.reason
+
+    # And a HOME_POSITION off the globe is rejected the same way
     home = dialect.MAVLink_home_position_message(lat_e7, lon_e7, 0, 0.0, 0.0, 0.0, [1, 0, 0, 0], 0, 0, 0)
     got = c.translate(wire(home))
     assert isinstance(got, Rejected) and "out of range" in got.reason and "HOME_POSITION" in got.reason
 
 
 def test_origin_on_the_poles_and_the_antimeridian_is_accepted():
+    # When an origin on the south pole and the antimeridian arrives
     got = c.translate(wire(dialect.MAVLink_gps_global_origin_message(-900_000_000, 1_800_000_000, 0)))
+
+    # Then it is accepted
     assert got.origin.lat_deg == pytest.approx(-90.0) and got.origin.lon_deg == pytest.approx(180.0)
+
+    # And so is a home on the north pole
     home = dialect.MAVLink_home_position_message(900_000_000, -1_800_000_000, 0, 0.0, 0.0, 0.0,
                                                  [1, 0, 0, 0], 0, 0, 0)
     assert not isinstance(c.translate(wire(home)), Rejected)
