@@ -468,7 +468,7 @@ def test_do_set_mode_ardupilot_guided_is_command_176_with_1_4():
     assert (msg.command, msg.param1, msg.param2) == (176, 1, 4)
 
 
-def test_arm_disarm_and_forced_variants():
+def test_arm_is_command_400_and_a_forced_disarm_carries_21196():
     assert (wire(c.arm(1)).param1, wire(c.arm(1)).param2) == (1, 0)
     assert (wire(c.disarm(1, force=True)).param1, wire(c.disarm(1, force=True)).param2) == (0, 21196)
     assert wire(c.arm(1)).command == 400

@@ -45,7 +45,7 @@ def test_scen_points_convert_to_row_from_the_bottom():
     assert from_cell(*p.start, 3) == (0, 0) and to_cell(3, 2, 3) == p.goal
 
 
-def test_round_trip_xy_cell():
+def test_xy_to_cell_and_back_gives_the_same_point():
     for x in range(4):
         for y in range(3):
             assert from_cell(*to_cell(x, y, 3), 3) == (x, y)
