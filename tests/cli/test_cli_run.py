@@ -50,6 +50,7 @@ def test_missing_config_file_exits_2_naming_it(tmp_path, capsys):
     assert str(missing) in capsys.readouterr().err
 
 
+@pytest.mark.udp
 def test_unopenable_link_exits_2_naming_the_connection_and_leaves_no_empty_log(tmp_path, capsys):
     good = tmp_path / "ok.yaml"
     good.write_text("{}\n")
@@ -69,6 +70,7 @@ def test_console_entry_point_reports_a_bad_config_without_a_traceback(tmp_path):
     assert "mission.final_action" in proc.stderr and str(bad) in proc.stderr
 
 
+@pytest.mark.udp
 def test_duration_runs_the_daemon_and_logs_levels_to_stderr(tmp_path):
     """No autopilot at all: it serves for --duration, records its own
     HEARTBEATs and exits 0, logging with level names and no colour codes."""
@@ -85,6 +87,7 @@ def test_duration_runs_the_daemon_and_logs_levels_to_stderr(tmp_path):
     assert len(logs) == 1 and logs[0].stat().st_size > 0
 
 
+@pytest.mark.udp
 def test_under_systemd_journal_each_line_carries_its_syslog_priority(tmp_path):
     """With stderr connected to the journal ($JOURNAL_STREAM = its dev:inode),
     lines start with the sd-daemon(3) prefix the journal turns into a priority."""
@@ -120,6 +123,7 @@ def test_a_missing_or_malformed_signing_key_exits_2_naming_config_key_and_key_fi
     assert not (tmp_path / "logs").exists()
 
 
+@pytest.mark.udp
 def test_a_signed_run_logs_that_signing_is_on(tmp_path):
     (tmp_path / "signing.key").write_text(bytes(range(1, 33)).hex() + "\n")
     (tmp_path / "signing.key").chmod(0o600)

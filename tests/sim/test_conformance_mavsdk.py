@@ -25,6 +25,8 @@ from sim.server import SimServer, parse_endpoint  # noqa: E402
 from sim.world import World  # noqa: E402
 from tests.net import free_udp_port, wait_for  # noqa: E402
 
+pytestmark = pytest.mark.udp      # real sockets on loopback
+
 SPEED = 5.0
 
 

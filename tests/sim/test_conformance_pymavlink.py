@@ -19,6 +19,8 @@ from sim.server import SimServer, parse_endpoint
 from sim.world import World
 from tests.net import free_udp_port
 
+pytestmark = pytest.mark.udp      # real sockets on loopback
+
 SPEED = 10.0
 ORIGIN = GeoOrigin(-35.363262, 149.165237, 584.0)
 

@@ -85,6 +85,7 @@ def running():
         assert not thread.is_alive()
 
 
+@pytest.mark.udp
 def test_udpout_sends_to_the_client_and_reads_its_replies_on_the_same_socket(running):
     # Given a sim sending to a client's socket
     sock = listener()
@@ -106,6 +107,7 @@ def test_udpout_sends_to_the_client_and_reads_its_replies_on_the_same_socket(run
     sock.close()
 
 
+@pytest.mark.udp
 def test_udpin_stays_silent_until_a_peer_speaks_then_answers_it(running):
     # Given a sim listening on a port
     port = free_udp_port()
@@ -127,6 +129,7 @@ def test_udpin_stays_silent_until_a_peer_speaks_then_answers_it(running):
     sock.close()
 
 
+@pytest.mark.udp
 def test_several_endpoints_at_once_each_with_its_profile(running):
     # Given a sim sending to an onboard API client and to a ground station on the normal profile
     api, gcs = listener(), listener()
@@ -146,6 +149,7 @@ def test_several_endpoints_at_once_each_with_its_profile(running):
     gcs.close()
 
 
+@pytest.mark.udp
 def test_speed_runs_k_times_real_time_with_sim_timestamps(running):
     # Given a sim running at ten times real time
     sock = listener()
@@ -163,6 +167,7 @@ def test_speed_runs_k_times_real_time_with_sim_timestamps(running):
     sock.close()
 
 
+@pytest.mark.udp
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_the_sim_command_stops_cleanly_on_a_signal_and_writes_the_report(tmp_path, sig):
     # Given the sim command sending telemetry to a client

@@ -23,6 +23,8 @@ from mavsdk import ComponentType, Configuration, Mavsdk  # noqa: E402
 from mavsdk.plugins.telemetry import FlightMode, Telemetry  # noqa: E402
 from tests.net import free_udp_port, wait_for  # noqa: E402
 
+pytestmark = pytest.mark.udp      # real sockets on loopback
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 SCENARIO = DATA / "short_survey.yaml"
 CONFIG = DATA / "short_survey_companion.yaml"

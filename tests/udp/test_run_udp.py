@@ -22,6 +22,8 @@ import pytest
 from pymavlink import mavutil
 from tests.net import free_udp_port
 
+pytestmark = pytest.mark.udp      # real sockets on loopback
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 SCENARIO = DATA / "short_survey.yaml"
 CONFIG = DATA / "short_survey_companion.yaml"
