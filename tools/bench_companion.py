@@ -11,8 +11,8 @@
    line, giraffes, impala, geese, low-confidence unknowns), an autopilot
    HEARTBEAT at 1 Hz, and idle loop passes every 5 ms. The planner's window is
    1000 x 1000 cells of 1 m (window_margin_m 500, max_window_cells 1000).
-   Each loop pass is `bridge.receive(...)` for what arrived + `bridge.tick(now)`,
-   timed with perf_counter from the start of the pass to the last packet sent
+   Each loop pass is the daemon's (companion.runtime.driver over an in-memory
+   pipe): receive and decode what arrived, then tick, timed with perf_counter from the start of the pass to the last packet sent
    (the replan runs after that); the figure is that time for every pass that
    sent a SET_POSITION_TARGET_LOCAL_NED (20 Hz). Target p99 <= 10 ms.
 2. Full replan (predict + inflate + search + smooth): the planner's own
@@ -51,6 +51,8 @@ from companion.mavlink.codec import Codec
 from companion.mavlink.outbound import observation_to_animal_track
 from companion.core.messages import AnimalObservation
 from companion.core.node import Node, Phase
+from companion.runtime.driver import Driver, Port
+from companion.runtime.transport import MemoryPipe
 
 ROOT = Path(__file__).resolve().parents[1]
 T0 = 1_800_000_000.0           # the node's clock: UNIX-like seconds
@@ -156,13 +158,13 @@ def latency_bench(seconds: float, tracks: int, seed: int, clock=time.perf_counte
     config = config_1000()
     node = Node(config, species)
     node.navigator.planner.clock = clock
-    bridge = CompanionBridge(node)
+    loop = _PipeLoop(node, clock)
     traffic = Traffic()
     rng = np.random.default_rng(seed)
     animals = scene(tracks, seed)
     n, e, d = 0.0, 0.0, -ALTITUDE_M
     vn = ve = 0.0
-    t = _reach_mission(bridge, node, traffic, n, e, d)
+    t = _reach_mission(loop, node, traffic, n, e, d)
 
     start = t
     next_pos = next_scan = next_hb = t
@@ -188,7 +190,7 @@ def latency_bench(seconds: float, tracks: int, seed: int, clock=time.perf_counte
             inbound += traffic.heartbeat(True)
             next_hb += 1.0
         plans_before = node.navigator.plans_made
-        elapsed_ms, receive_ms = _timed_pass(bridge, inbound, T0 + t, clock)
+        elapsed_ms, receive_ms = loop.timed_pass(inbound, T0 + t)
         samples.pass_ms.append(elapsed_ms)
         if len(inbound) > 1000:
             samples.scan_receive_ms.append(receive_ms)
@@ -225,19 +227,16 @@ class _Samples:
     plan_ms: list[float] = dataclasses.field(default_factory=list)
 
 
-def _reach_mission(bridge: CompanionBridge, node: Node, traffic: Traffic, n: float, e: float,
+def _reach_mission(loop: "_PipeLoop", node: Node, traffic: Traffic, n: float, e: float,
                    d: float) -> float:
     """Bind and reach MISSION: the pilot has engaged OFFBOARD (arm_and_takeoff
     off). Returns the time reached."""
     t = 0.0
-    bridge.receive(traffic.heartbeat(False), T0 + t)
-    bridge.tick(T0 + t)
+    loop.pass_(traffic.heartbeat(False), T0 + t)
     for k in range(40):
         t = k / POSITION_HZ
-        bridge.receive(traffic.position(t, n, e, d, 0, 0), T0 + t)
-        bridge.tick(T0 + t)
-    bridge.receive(traffic.heartbeat(True), T0 + t)
-    bridge.tick(T0 + t)
+        loop.pass_(traffic.position(t, n, e, d, 0, 0), T0 + t)
+    loop.pass_(traffic.heartbeat(True), T0 + t)
     assert node.phase is Phase.MISSION, node.phase
     return t
 
@@ -254,17 +253,35 @@ def _fly_toward(target, n: float, e: float, vn: float, ve: float,
     return n + vn * dt, e + ve * dt, vn, ve
 
 
-def _timed_pass(bridge: CompanionBridge, inbound: bytes, now: float, clock) -> tuple[float, float]:
-    """One loop pass: (ms from its start to the last packet sent, ms receiving)."""
-    c0 = clock()
-    if inbound:
-        bridge.receive(inbound, now)
-    c1 = clock()
-    sent = [c0]
-    # Telemetry in -> setpoint out: up to the last packet handed to the
-    # link; the replan after it (Node.replan_if_due) delays no setpoint.
-    bridge.tick(now, send=lambda _raw: sent.__setitem__(0, clock()))
-    return 1e3 * (sent[0] - c0), 1e3 * (c1 - c0)
+class _PipeLoop:
+    """The daemon's driver loop over an in-memory pipe, timed by `clock`."""
+
+    def __init__(self, node: Node, clock) -> None:
+        bridge = CompanionBridge(node)
+        self.clock = clock
+        self.sent_s = 0.0          # when the last packet was handed to the link
+        self.pipe = MemoryPipe("bench", on_send=self._sent)
+        self.driver = Driver(bridge, [Port("autopilot", self.pipe, bridge.codec.decode_packets)])
+
+    def _sent(self, _raw: bytes) -> None:
+        self.sent_s = self.clock()
+
+    def pass_(self, inbound: bytes, now: float) -> None:
+        self.pipe.put(inbound)
+        self.driver.step(now)
+
+    def timed_pass(self, inbound: bytes, now: float) -> tuple[float, float]:
+        """One loop pass: (ms from its start to the last packet sent, ms receiving)."""
+        c0 = self.clock()
+        if inbound:
+            self.pipe.put(inbound)
+            self.driver.receive(now)
+        c1 = self.clock()
+        self.sent_s = c0
+        # Telemetry in -> setpoint out: up to the last packet handed to the
+        # link; the replan after it (Node.replan_if_due) delays no setpoint.
+        self.driver.tick(now)
+        return 1e3 * (self.sent_s - c0), 1e3 * (c1 - c0)
 
 
 def _stage_stats(node: Node) -> str:

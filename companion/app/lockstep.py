@@ -1,16 +1,17 @@
 """The SITL world and the companion in one process, stepped together.
 
-Bytes go through an in-memory pipe but are real MAVLink both ways: the
-world's autopilot and detector encode, the companion's codec decodes, and
-back. The companion's clock is the sim's, shifted to a fixed UNIX epoch and
-cut to whole microseconds like a .tlog, so a recorded lockstep flight replays
-bit for bit (companion.replay).
+Bytes go through an in-memory pipe (companion.runtime.transport.MemoryPipe)
+but are real MAVLink both ways: the world's autopilot and detector encode,
+the companion's codec decodes, and back. The companion runs the daemon's own
+loop (companion.runtime.driver); waiting on the pipe steps the World by one
+companion tick of sim time. The companion's clock is the sim's, shifted to a
+fixed UNIX epoch and cut to whole microseconds like a .tlog, so a recorded
+lockstep flight replays bit for bit (companion.replay).
 
     result = fly(load_scenario(path), flavor="px4")
     result.report["disturbances"], result.mission_complete
 
-`python -m companion.app.lockstep` is what `companion demo --lockstep` runs: the
-companion package never imports sim, so the one-process demo lives here.
+`companion demo --lockstep` flies this way (companion.app.lockstep_demo).
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ from companion.configfiles.reader import load_species
 from companion.mavlink.bridge import CompanionBridge
 from companion.core.node import Node, Phase
 from companion.mavlink.recorder import TlogRecorder
+from companion.runtime.driver import Driver, Port, time_plans_with
+from companion.runtime.transport import MemoryPipe
 from sim.world import World
 
 log = logging.getLogger(__name__)
@@ -68,48 +71,67 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         world_hook: Callable[[World, Node], None] | None = None,
         drop_telemetry: Callable[[float], bool] | None = None,
         param_overrides: dict[str, float] | None = None,
-        progress: Callable[[World, Node], None] | None = None) -> LockstepResult:
+        progress: Callable[[World, Node], None] | None = None,
+        timing_clock: Callable[[], float] | None = None) -> LockstepResult:
     """Fly `scenario` with the companion until its mission is over (DONE and
     landed or holding, or STOPPED) or the time limit. `world_hook(world,
-    node)` runs every companion tick (tests use it to cut telemetry, switch
-    modes, ...). `record_to` is a .tlog path for every packet in and out."""
+    node)` runs every companion tick, between receiving and ticking (tests
+    use it to cut telemetry, switch modes, ...); `progress(world, node)`
+    after it. `record_to` is a .tlog path for every packet in and out.
+    `drop_telemetry(sim_time_s)` true: what the World sent is lost on the
+    way. `timing_clock` times every plan (Plan.timings_ms)."""
     species = load_species(config.species_file if config else None)
     world = World.from_scenario(scenario, flavor, species_table=species, epoch_s=EPOCH_S,
                                 param_overrides=param_overrides)
     world.add_endpoint("companion")
     node = Node(companion_config(scenario, config, classic=classic), species)
+    if timing_clock is not None:
+        time_plans_with(node, timing_clock)
     recorder = TlogRecorder(record_to) if record_to is not None else None
-    sink = (lambda t, raw, _out: recorder.record(t, raw)) if recorder else None
-    bridge = CompanionBridge(node, on_packet=sink)
+    bridge = CompanionBridge(node)
+    pipe = world_pipe(world, drop_telemetry)
+    driver = Driver(bridge, [Port("autopilot", pipe, bridge.codec.decode_packets)],
+                    record=(lambda t, raw, _out: recorder.record(t, raw)) if recorder else None,
+                    before_tick=(lambda _now: world_hook(world, node)) if world_hook else None)
     limit = time_limit_s or getattr(scenario, "time_limit_s", None) or 900.0
-    steps_per_tick = max(1, round(COMPANION_TICK_S / world.dt))
-    started = time.perf_counter()
     settle_until = math.inf
+
+    def done() -> bool:
+        nonlocal settle_until
+        if node.phase in (Phase.DONE, Phase.STOPPED) and settle_until == math.inf:
+            settle_until = world.now + 60.0      # let a landing finish, then stop
+        # `hold` keeps station (and keeps escaping animals) until the time limit.
+        return (world.now >= settle_until or (settle_until < math.inf and _settled(world))
+                or world.now >= limit)
+
+    tick_s = max(1, round(COMPANION_TICK_S / world.dt)) * world.dt     # whole physics steps
+    started = time.perf_counter()
     try:
-        while world.now < limit:
-            for _ in range(steps_per_tick):
-                world.step()
-            now = companion_time(world.now)
-            inbound = world.drain("companion")
-            if drop_telemetry is None or not drop_telemetry(world.now):
-                bridge.receive(inbound, now)
-            if world_hook is not None:
-                world_hook(world, node)
-            for raw in bridge.tick(now):
-                world.feed(raw, "companion")
-            if progress is not None:
-                progress(world, node)
-            if node.phase in (Phase.DONE, Phase.STOPPED) and settle_until == math.inf:
-                settle_until = world.now + 60.0      # let a landing finish, then stop
-            if world.now >= settle_until or (settle_until < math.inf and _settled(world)):
-                break
-            # `hold` keeps station (and keeps escaping animals) until the time limit.
+        if world.now < limit:
+            driver.run(lambda: companion_time(world.now), wait_s=tick_s, done=done, wait_first=True,
+                       after_pass=(lambda _now: progress(world, node)) if progress else None)
     finally:
         if recorder is not None:
             recorder.close()
     result = LockstepResult(world, node, world.now, time.perf_counter() - started)
     result.report = flight_report(world, node)
     return result
+
+
+def world_pipe(world: World, drop_telemetry: Callable[[float], bool] | None = None,
+               endpoint: str = "companion") -> MemoryPipe:
+    """The companion's end of a byte pipe to `world`'s `endpoint`: what it
+    sends the World handles at once; waiting on it steps the World by the
+    wait (whole physics steps), then takes what the World sent meanwhile."""
+    def advance(timeout_s: float) -> None:
+        for _ in range(max(1, round(timeout_s / world.dt))):
+            world.step()
+        inbound = world.drain(endpoint)
+        if drop_telemetry is None or not drop_telemetry(world.now):
+            pipe.put(inbound)
+
+    pipe = MemoryPipe(f"sim world ({endpoint})", on_send=lambda raw: world.feed(raw, endpoint), on_wait=advance)
+    return pipe
 
 
 def _settled(world: World) -> bool:

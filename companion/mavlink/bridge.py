@@ -1,9 +1,7 @@
-"""The companion between bytes and the pure node: decode -> translate ->
-node.handle, and node.tick -> encode. No sockets and no clock: the daemon,
-replay and lockstep tests all drive a `CompanionBridge` with their own time.
-
-Every packet in and out can be handed to a recorder (`on_packet(time_s,
-raw_bytes, outgoing)`), so a .tlog holds exactly what crossed the wire.
+"""The companion between MAVLink messages and the pure node: translate ->
+node.handle, and node.tick -> encode. No sockets, no clock and no decoding:
+companion.runtime.driver decodes what each link received and drives a
+`CompanionBridge` at the daemon's, the replay's or the lockstep sim's time.
 """
 
 from __future__ import annotations
@@ -19,26 +17,19 @@ from companion.core.node import Node
 
 log = logging.getLogger(__name__)
 
-PacketSink = Callable[[float, bytes, bool], None]
-
 
 class CompanionBridge:
-    def __init__(self, node: Node, codec: Codec | None = None, on_packet: PacketSink | None = None) -> None:
+    """`codec` encodes what the node sends (our system and component ids,
+    sequence numbers, signing); it is also the autopilot link's decoder, so
+    one codec serves that link both ways."""
+
+    def __init__(self, node: Node, codec: Codec | None = None) -> None:
         link = node.config.link
         self.node = node
         self.codec = codec or Codec(link.system_id, link.component_id)
-        self.on_packet = on_packet
-
-    def receive(self, data: bytes, now: float, link: str = "autopilot") -> None:
-        """Bytes from one link (a UDP datagram, a serial read)."""
-        for packet in self.codec.decode_packets(data):
-            if self.on_packet is not None:
-                self.on_packet(now, packet.raw, False)
-            if packet.message is not None:
-                self.receive_message(packet.message, now, link)
 
     def receive_message(self, msg, now: float, link: str = "autopilot") -> None:
-        """One decoded message (replay feeds recorded ones here)."""
+        """One decoded message from the autopilot or a detector link."""
         kind = msg.get_type()
         if link != "autopilot" and kind != "ANIMAL_TRACK":
             return          # detector links carry tracks only
@@ -59,8 +50,6 @@ class CompanionBridge:
             if msg is None:
                 continue
             raw = self.codec.encode(msg)
-            if self.on_packet is not None:
-                self.on_packet(now, raw, True)
             if send is not None:
                 send(raw)
             out.append(raw)

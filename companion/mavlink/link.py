@@ -2,9 +2,10 @@
 connection layer (mavutil).
 
 mavutil opens the transport from a connection string; its own parser and
-process-wide dialect are never used. Raw bytes go from `mavfile.recv()` into
-our `Codec` (wildlife dialect, MAVLink 2) and from the codec to
-`mavfile.write()`.
+process-wide dialect are never used. `Link` is a transport of raw bytes
+(companion.runtime.transport): what `mavfile.recv()` returns goes to the
+driver loop, which decodes it with the link's `Codec` (wildlife dialect,
+MAVLink 2), and encoded packets go to `mavfile.write()`.
 
 Connection strings are pymavlink's:
   udpin:0.0.0.0:14540    listen; replies go to every peer heard from
@@ -17,15 +18,14 @@ Connection strings are pymavlink's:
 
 from __future__ import annotations
 
+import collections
 import logging
 import select
 import time
-from typing import Callable
 
 from pymavlink import mavutil
 
 from companion.core.errors import CompanionError
-from companion.mavlink.codec import Codec, Packet, split_packets
 
 logger = logging.getLogger(__name__)
 
@@ -62,73 +62,55 @@ def open_transport(connection: str, system_id: int, component_id: int):
 
 
 class Link:
-    """One MAVLink connection: non-blocking receive, send, optional recording.
+    """One MAVLink connection as a transport (companion.runtime.transport):
+    raw bytes in and out, no decoding and no recording (the driver loop does
+    both). `stats` counts send and receive errors; `last_send_s` is the
+    perf_counter time of the last write (the daemon's loop latency)."""
 
-    `recorder` (a TlogRecorder) gets every packet in and out with
-    `clock()` (UNIX seconds; injected so tests can fix it).
-    """
-
-    def __init__(self, connection: str, codec: Codec, *, recorder=None,
-                 clock: Callable[[], float] = time.time) -> None:
+    def __init__(self, connection: str, system_id: int = 255, component_id: int = 0) -> None:
         self.connection = connection
-        self.codec = codec
-        self.recorder = recorder
-        self.clock = clock
         self.closed = False
-        self._file = open_transport(connection, codec.system_id, codec.component_id)
+        self.stats: collections.Counter[str] = collections.Counter()
+        self.last_send_s: float | None = None
+        self._file = open_transport(connection, system_id, component_id)
         self._stream = connection.startswith(("tcp:", "tcpin:", "uds:", "unix:"))
         logger.info("MAVLink link open: %s", connection)
 
     def fileno(self) -> int | None:
         return getattr(self._file, "fd", None)
 
-    def wait(self, timeout_s: float) -> bool:
+    def wait(self, timeout_s: float) -> None:
         """Block up to `timeout_s` until there is something to read."""
         fd = self.fileno()
         if fd is None or self.closed:
             time.sleep(timeout_s)       # serial without a fd: poll
-            return True
-        readable, _, _ = select.select([fd], [], [], max(0.0, timeout_s))
-        return bool(readable)
+            return
+        select.select([fd], [], [], max(0.0, timeout_s))
 
-    def receive_packets(self) -> list[Packet]:
-        """Every packet that has arrived since the last call (never blocks)."""
-        packets: list[Packet] = []
+    def receive(self) -> list[bytes]:
+        """Every chunk (a datagram, a stream read) that has arrived since the
+        last call; never blocks."""
+        chunks: list[bytes] = []
         for _ in range(MAX_READS_PER_CALL):
             data = self._read()
             if not data:
                 break
-            packets += self.codec.decode_packets(data)
-        if packets and self.recorder is not None:
-            now = self.clock()
-            for packet in packets:
-                self.recorder.record(now, packet.raw)
-        return packets
+            chunks.append(data)
+        return chunks
 
-    def receive(self) -> list:
-        """Decoded messages of the wildlife dialect that have arrived."""
-        return [p.message for p in self.receive_packets() if p.message is not None]
-
-    def send(self, data: bytes) -> None:
-        """Write encoded packet bytes (one or more whole packets)."""
+    def send(self, data: bytes) -> bool:
+        """Write encoded packet bytes (one or more whole packets); False if
+        they did not go out."""
         if self.closed:
-            return
+            return False
         try:
             self._file.write(data)
         except OSError as err:
-            self.codec.stats["send_errors"] += 1
+            self.stats["send_errors"] += 1
             logger.warning("send on %s failed: %s", self.connection, err)
-            return
-        if self.recorder is not None:
-            now = self.clock()
-            for packet in split_packets(data):
-                self.recorder.record(now, packet)
-
-    def send_message(self, msg) -> bytes:
-        """Encode `msg` with our codec and send it; returns the bytes sent."""
-        data = self.codec.encode(msg)
-        self.send(data)
-        return data
+            return False
+        self.last_send_s = time.perf_counter()
+        return True
 
     def close(self) -> None:
         if not self.closed:
@@ -154,7 +136,7 @@ class Link:
         try:
             data = self._file.recv(READ_SIZE)
         except OSError as err:
-            self.codec.stats["receive_errors"] += 1
+            self.stats["receive_errors"] += 1
             logger.warning("receive on %s failed: %s", self.connection, err)
             return b""
         if not data and self._stream and fd is not None:

@@ -5,14 +5,15 @@
 replay_own(log_path, config, progress) -> CoreReplay
     Our own .tlog (written by `companion run`, `companion demo`, or
     companion.app.lockstep's `fly(record_to=...)`) re-run through a fresh
-    `CompanionBridge(Node(config, species))`. Every recorded INBOUND packet
-    (any source component other than ours, `config.link.component_id`) is
-    fed to `bridge.receive_message(msg, t)` at its recorded time, and
-    `bridge.tick(t)` is called once for every run of consecutive OUTBOUND
-    records (our component) with the same timestamp. That is exactly the
-    order both drivers record in: the daemon and the lockstep runner hand
-    the packets received in a pass to the node first, then tick it at the
-    same `now` and record what the tick sent. A tick that sends nothing
+    `CompanionBridge(Node(config, species))` by the same driver loop that
+    flew it (companion.runtime.driver), fed by companion.replay.feeder: every
+    recorded INBOUND packet (any source component other than ours,
+    `config.link.component_id`) reaches `bridge.receive_message(msg, t)` at
+    its recorded time, and `bridge.tick(t)` is called once for every run of
+    consecutive OUTBOUND records (our component) with the same timestamp.
+    That is exactly the order the loop records in: each pass hands the
+    packets received to the node first, then ticks it at the same `now` and
+    records what the tick sent. A tick that sends nothing
     leaves no record; by the node's design it changes no state either, so
     skipping it changes nothing (one corner is not covered: a mission tick
     that is blind before any setpoint was ever sent expires tracks and sends
@@ -106,6 +107,8 @@ from companion.core.guidance import VehicleState
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
 from companion.core.state import NedState
+from companion.replay.feeder import LogFeeder
+from companion.runtime.driver import Driver, PassKind, Port
 from companion.core.messages import AnimalObservation
 from companion.core.mission import Goal
 from companion.core.navigator import Navigator
@@ -185,15 +188,12 @@ def replay_own(log_path, config: CompanionConfig | None = None,
     reader = read_tlog(log_path)
     records = list(reader.records())
     stats = reader.stats
-    run = _OwnReplay(config, _species_for(config, species))
-    report_every = max(1, len(records) // 100)
+    run = _OwnReplay(config, _species_for(config, species), records)
+    if progress is not None:
+        progress(0.0)
     try:
         with _core_quiet():
-            for k, record in enumerate(records):
-                if progress is not None and k % report_every == 0:
-                    progress(k / len(records))
-                run.feed(record)
-            run.flush(last=True)
+            run.run(progress, len(records))
     except Exception as exc:        # the core itself failed: that is the finding, not a replay crash
         log.exception("the companion core raised during the replay")
         run.core_error = f"t={run.time_s - (stats.first_time_s or 0.0):.2f} s: the companion core raised " \
@@ -225,8 +225,8 @@ def replay_own(log_path, config: CompanionConfig | None = None,
         "log_start_unix_s": log_start_s,
         "log_duration_s": stats.duration_s,
         "records": len(records),
-        "inbound_messages": run.inbound,
-        "unknown_packets": run.unknown,
+        "inbound_messages": run.feeder.inbound,
+        "unknown_packets": run.feeder.unknown,
         "outbound_ticks": run.ticks,
         "counts": cmp.counts,
         "all_outbound_identical": all_identical,
@@ -251,52 +251,58 @@ def replay_own(log_path, config: CompanionConfig | None = None,
 
 
 class _OwnReplay:
-    """The driver: inbound records into the bridge, one tick per outbound group."""
+    """The driver loop over the log (companion.replay.feeder): each recorded
+    pass's inbound packets into a fresh node, then its tick (or its
+    shutdown) at the same time; what that sent is compared with what the
+    flight recorded."""
 
-    def __init__(self, config: CompanionConfig, species: SpeciesTable) -> None:
-        self.own = config.link.component_id
+    def __init__(self, config: CompanionConfig, species: SpeciesTable, records) -> None:
         self.bridge = CompanionBridge(Node(config, species))
+        self.feeder = LogFeeder(records, config.link.component_id)
+        self.driver = Driver(self.bridge, [Port("autopilot", self.feeder, self.feeder.decoded)])
         self.decoder = Codec(255, 0)
         self.recorded: list[_Out] = []          # ticks that differ in any byte, to compare
         self.regenerated: list[_Out] = []
         self.same: dict[str, int] = {}          # kind -> packets of byte-identical ticks
-        self.group: list[_Out] = []
-        self.group_stamp_us: int | None = None
-        self.inbound = self.unknown = self.ticks = self.cut_extra = 0
-        self.time_s = 0.0
+        self.ticks = self.cut_extra = 0
         self.core_error: str | None = None
 
-    def feed(self, record) -> None:
-        msg = record.message
-        if msg is None:
-            self.unknown += 1       # an id our dialect lacks: the node never saw it either
-            return
-        stamp_us = round(record.time_s * 1e6)
-        self.time_s = t = stamp_us / 1e6     # bit for bit the node's `now` (whole microseconds)
-        if msg.get_srcComponent() == self.own:
-            if self.group_stamp_us is not None and stamp_us != self.group_stamp_us:
-                self.flush()
-            self.group_stamp_us = stamp_us
-            self.group.append(_Out(self.ticks, t, msg.get_type(), msg, record.raw))
-        else:
-            self.flush()
-            self.inbound += 1
-            self.bridge.receive_message(msg, t)
+    @property
+    def time_s(self) -> float:
+        """The log time reached (of the current pass)."""
+        current = self.feeder.current
+        return current.time_s if current is not None else 0.0
 
-    def flush(self, last: bool = False) -> None:
-        """The tick that sent the pending outbound group, regenerated."""
-        group = self.group
+    def run(self, progress: Callable[[float], None] | None, records: int) -> None:
+        report_every = max(1, records // 100)
+        reported = [0]
+
+        def after_pass(now: float) -> None:
+            self.compare(now)
+            if progress is not None and self.feeder.records_reached >= reported[0] + report_every:
+                reported[0] = self.feeder.records_reached
+                progress(reported[0] / records)
+
+        feeder = self.feeder
+        self.driver.run(feeder.now, wait_s=0.0, done=lambda: False, running=feeder.has_pass,
+                        pass_kind=self.kind, after_pass=after_pass, wait_first=True)
+
+    def kind(self) -> PassKind:
+        """A tick sent this pass's records, or Node.shutdown did; or nothing was sent."""
+        group = self.feeder.current.outbound
+        if not group:
+            return PassKind.RECEIVE
+        if any(r.message.get_type() == "STATUSTEXT" and _text(r.message).startswith(SHUTDOWN_TEXT) for r in group):
+            return PassKind.SHUTDOWN
+        return PassKind.TICK
+
+    def compare(self, t: float) -> None:
+        """What this pass's regenerated tick sent against what was recorded."""
+        raws = self.feeder.take_sent()
+        group = [_Out(self.ticks, t, r.message.get_type(), r.message, r.raw) for r in self.feeder.current.outbound]
         if not group:
             return
-        self.group, self.group_stamp_us = [], None
-        t = self.time_s = group[0].time_s
-        if any(o.kind == "STATUSTEXT" and _text(o.msg).startswith(SHUTDOWN_TEXT) for o in group):
-            bridge = self.bridge
-            messages = [bridge.to_message(item) for item in bridge.node.shutdown(t)]
-            raws = [bridge.codec.encode(m) for m in messages if m is not None]
-        else:
-            raws = self.bridge.tick(t)
-        if last and len(raws) > len(group):
+        if self.feeder.is_last and len(raws) > len(group):
             # The log ends inside this tick (a crash or a cut file): compare
             # only what made it to disk.
             self.cut_extra = len(raws) - len(group)

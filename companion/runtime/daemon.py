@@ -1,7 +1,9 @@
 """The companion daemon: the imperative shell around the pure node.
 
-One loop, one thread: read every link (autopilot + detectors), hand each
-packet to the node, then tick the node and send what it produced. The clock
+One loop, one thread: companion.runtime.driver's loop over the links
+(autopilot + detectors, pymavlink connections or any other
+companion.runtime.transport): each pass hands what every link received to
+the node, then ticks it and sends what it produced. The clock
 is monotonic but anchored to the UNIX epoch at start and quantised to whole
 microseconds, the .tlog's resolution: the node's `now`, the recorded
 timestamps and a replay of the log therefore agree to the bit, which is what
@@ -15,12 +17,13 @@ times faster too, so every rate and timeout of the node (setpoint stream,
 telemetry timeout, offboard warm-up) keeps its meaning in sim time.
 
 MAVLink 2 signing (config `link.signing_key_file`): one `Signing` built from
-the key and the wall-clock time at start goes to every link's codec (which
-verifies what arrives) and to the bridge's encoder (which signs what we
-send); its timestamp is pushed to wall time about once a second, so a
-restart never starts a stream the autopilot considers stale. Packets dropped
-for a bad or missing signature are counted in each link's `codec.stats`
-(`bad_signature`, `unsigned_rejected`) and logged.
+the key and the wall-clock time at start goes to every link's codec, one
+codec per link: it verifies what arrives on that link, and the autopilot
+link's codec (the bridge's) also signs what we send. Their timestamps are
+pushed to wall time about once a second (`_advance_signing`, the one place),
+so a restart never starts a stream the autopilot considers stale. Packets
+dropped for a bad or missing signature are counted in each link's codec
+stats (`bad_signature`, `unsigned_rejected`) and logged.
 
 One bad packet or one failing tick never ends the daemon: an exception
 while handling a message or ticking is caught, counted in `errors`
@@ -45,7 +48,7 @@ import signal
 import threading
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 from companion.configfiles.signing_key import read_signing_key
 from companion.core.config import CompanionConfig
@@ -55,6 +58,8 @@ from companion.mavlink.link import Link
 from companion.core.node import Node, Phase
 from companion.mavlink.recorder import TlogRecorder
 from companion.core.species import SpeciesTable
+from companion.runtime.driver import Driver, Port, time_plans_with
+from companion.runtime.transport import Transport
 
 log = logging.getLogger(__name__)
 
@@ -90,63 +95,67 @@ class Daemon:
     """`Daemon(config, species, autopilot=CONN, detectors=(CONN, ...),
     log_dir=DIR).run(duration_s)`.
 
-    `observer(node, now)` (optional) is called after every loop pass: the demo
-    uses it for progress and its report. `exit_when_done` ends `run` once the
-    survey is flown and the vehicle is holding, has landed (or DONE_SETTLE_S
-    after LAND), or the pilot has taken over."""
+    A link is a pymavlink connection string or a ready Transport (tests
+    give a MemoryPipe and a fake `clock`: no sockets, no sleeps). `observer(node, now)`
+    (optional) is called after every loop pass: the demo uses it for
+    progress and its report. `exit_when_done` ends `run` once the survey is
+    flown and the vehicle is holding, has landed (or DONE_SETTLE_S after
+    LAND), or the pilot has taken over. `timing_clock` times every plan
+    (Plan.timings_ms; None: untimed)."""
 
     def __init__(self, config: CompanionConfig, species: SpeciesTable, *,
-                 autopilot: str | None = None, detectors: tuple[str, ...] | None = None,
+                 autopilot: str | Transport | None = None,
+                 detectors: Sequence[str | Transport] | None = None,
                  log_dir: str | None = None, clock: AnchoredClock | None = None,
                  speed: float = 1.0, observer: Callable[[Node, float], None] | None = None,
-                 exit_when_done: bool = False) -> None:
+                 exit_when_done: bool = False,
+                 timing_clock: Callable[[], float] | None = time.perf_counter) -> None:
         self.config = config
         self.clock = clock or AnchoredClock(speed)
         self.speed = getattr(self.clock, "speed", speed)
         self.now = self.clock()
         self.node = Node(config, species)
-        # Wall-clock timings on every plan (Plan.timings_ms); the plan itself never reads it.
-        self.node.navigator.planner.clock = time.perf_counter
+        if timing_clock is not None:
+            time_plans_with(self.node, timing_clock)
         self.observer = observer
         self.exit_when_done = exit_when_done
         self.step_latency_s: collections.deque[float] = collections.deque(maxlen=LATENCY_WINDOW)
         self.steps = 0
-        link_cfg = config.link
-        self.signing = _signing(config)     # before anything is opened: a bad key leaves nothing behind
-        self.recorder = None
-        self._syncer = None
-        if config.recording.enabled or log_dir:
-            directory = Path(log_dir or config.recording.log_dir)
-            # The loop only flushes to the OS (a crash of this process loses
-            # nothing flushed); fsync, which can stall for 100 ms on a busy SD
-            # card, runs in a background thread once a second (power loss).
-            self.recorder = TlogRecorder.for_run(directory, self.now, fsync=False)
-            self._syncer = _Syncer(self.recorder)
-            log.info("recording to %s", self.recorder.path)
         self.errors: collections.Counter[str] = collections.Counter()
         self._error_logged_at: dict[str, float] = {}
         self._error_suppressed: collections.Counter[str] = collections.Counter()
         self._signing_advanced_at = time.monotonic()
         self._signature_drops_logged = 0
         self._signature_logged_at = -math.inf
+        self._pass_started_s = self._sent_at_s = 0.0
+        self.signing = _signing(config)     # before anything is opened: a bad key leaves nothing behind
+        self.recorder, self._syncer = _open_recorder(config, log_dir, self.now)
+        connections = [autopilot or config.link.autopilot,
+                       *(detectors if detectors is not None else config.link.detectors)]
+        self.links = self._open_links(connections)
+        self.autopilot, self.detectors = self.links[0], self.links[1:]
+        # One codec per link: it decodes (and verifies) what the link receives;
+        # the autopilot's also encodes (and signs) what the node sends.
+        self.codecs = [Codec(config.link.system_id, config.link.component_id, signing=self.signing)
+                       for _ in self.links]
+        self.bridge = CompanionBridge(self.node, codec=self.codecs[0])
+        ports = [Port("autopilot" if k == 0 else "detector", link, codec.decode_packets)
+                 for k, (link, codec) in enumerate(zip(self.links, self.codecs))]
+        self.driver = Driver(self.bridge, ports, record=self._on_packet, contain=self._contain)
+        self._stop_requested = False
+        self._stop_signal: str | None = None
+        self._done_at: float | None = None
+        self._closed = False
 
-        def codec() -> Codec:
-            return Codec(link_cfg.system_id, link_cfg.component_id, signing=self.signing)
-
-        self.bridge = CompanionBridge(self.node, codec=codec())
-
-        def link_clock() -> float:
-            return self.now       # records carry the tick's time, as the node saw it
-
-        opened: list[Link] = []
+    def _open_links(self, connections: list[str | Transport]) -> list[Transport]:
+        """Open every link given by connection string; if one fails, close
+        the ones opened so far and the log (no empty log left behind)."""
+        link_cfg = self.config.link
+        opened: list[Transport] = []
         try:
-            self.autopilot = Link(autopilot or link_cfg.autopilot, codec(), recorder=self.recorder,
-                                  clock=link_clock)
-            opened.append(self.autopilot)
-            self.detectors = []
-            for conn in (detectors if detectors is not None else link_cfg.detectors):
-                self.detectors.append(Link(conn, codec(), recorder=self.recorder, clock=link_clock))
-                opened.append(self.detectors[-1])
+            for conn in connections:
+                opened.append(Link(conn, link_cfg.system_id, link_cfg.component_id)
+                              if isinstance(conn, str) else conn)
         except BaseException:
             for link in opened:
                 link.close()
@@ -157,10 +166,7 @@ class Daemon:
                 if self.recorder.records == 0:      # never opened a link: leave no empty log behind
                     self.recorder.path.unlink(missing_ok=True)
             raise
-        self._stop_requested = False
-        self._stop_signal: str | None = None
-        self._done_at: float | None = None
-        self._closed = False
+        return opened
 
     def request_stop(self, signum=None, _frame=None) -> None:
         """Signal handler (and API): finish the current pass, then shut down."""
@@ -173,21 +179,21 @@ class Daemon:
         with `exit_when_done`, the end of the mission. Returns the exit code."""
         previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
         start = self.now
-        wait_s = TICK_S / max(1.0, self.speed)
         log.info("companion running: autopilot %s%s", self.autopilot.connection,
                  "".join(f", detector {d.connection}" for d in self.detectors))
         if self.signing is not None:
             log.info("MAVLink 2 signing on: link id %d, unsigned packets %s", self.signing.link_id,
                      "accepted" if self.signing.accept_unsigned else "rejected")
+
+        def done() -> bool:
+            if duration_s is not None and self.now - start >= duration_s:
+                log.info("duration of %.1f s reached", duration_s)
+                return True
+            return self.exit_when_done and self._mission_over()
+
         try:
-            while not self._stop_requested:
-                self.step()
-                if duration_s is not None and self.now - start >= duration_s:
-                    log.info("duration of %.1f s reached", duration_s)
-                    break
-                if self.exit_when_done and self._mission_over():
-                    break
-                self.autopilot.wait(wait_s)
+            self.driver.run(self._begin_pass, wait_s=TICK_S / max(1.0, self.speed), done=done,
+                            running=lambda: not self._stop_requested, after_pass=self._after_pass)
         finally:
             if self._stop_signal:
                 log.warning("%s received: stopping", self._stop_signal)
@@ -197,41 +203,36 @@ class Daemon:
         return 0
 
     def step(self) -> None:
-        """One loop pass: receive everything, then tick once. An exception
-        from one message or from the tick is contained (see `errors`)."""
-        started = time.perf_counter()
+        """One loop pass, as `run` makes them: receive everything, then tick
+        once. An exception from one message or from the tick is contained
+        (see `errors`)."""
+        now = self._begin_pass()
+        self.driver.step(now)
+        self._after_pass(now)
+
+    def _begin_pass(self) -> float:
+        """The pass starts when the clock is read (its latency counts from here)."""
+        self._pass_started_s = self._sent_at_s = time.perf_counter()
         self.now = self.clock()
-        for packet in self.autopilot.receive_packets():
-            if packet.message is not None:
-                self._receive(packet.message, "autopilot")
-        for link in self.detectors:
-            for packet in link.receive_packets():
-                if packet.message is not None:
-                    self._receive(packet.message, "detector")
-        sent_at = [started]
+        return self.now
 
-        def send(raw: bytes) -> None:
-            self.autopilot.send(raw)
-            sent_at[0] = time.perf_counter()
-
-        try:
-            self.bridge.tick(self.now, send=send)     # replans after the last send
-        except Exception as exc:
-            self._contain("tick", exc)
-        self.step_latency_s.append(sent_at[0] - started)
+    def _after_pass(self, now: float) -> None:
+        self.step_latency_s.append(self._sent_at_s - self._pass_started_s)
         if self.signing is not None:
             self._advance_signing()
         self.steps += 1
         if self.recorder is not None:
-            self.recorder.maybe_flush(self.now)
+            self.recorder.maybe_flush(now)
         if self.observer is not None:
-            self.observer(self.node, self.now)
+            self.observer(self.node, now)
 
-    def _receive(self, msg, link: str) -> None:
-        try:
-            self.bridge.receive_message(msg, self.now, link)
-        except Exception as exc:
-            self._contain(f"{msg.get_type()} from {link}", exc)
+    def _on_packet(self, now: float, raw: bytes, outgoing: bool) -> None:
+        """Every packet in and out (the driver's record sink): to the log,
+        stamped with the pass's `now`, as the node saw it."""
+        if self.recorder is not None:
+            self.recorder.record(now, raw)
+        if outgoing:
+            self._sent_at_s = time.perf_counter()
 
     def _contain(self, stage: str, exc: Exception) -> None:
         """Count the error and log it, at most once per exception type every
@@ -257,19 +258,19 @@ class Daemon:
             return
         self._signing_advanced_at = mono
         wall = time.time()
-        for codec in [self.bridge.codec, self.autopilot.codec, *(link.codec for link in self.detectors)]:
+        for codec in self.codecs:
             codec.advance_signing_clock(wall)
         drops = self.signature_drops()
         if drops > self._signature_drops_logged and mono - self._signature_logged_at >= ERROR_LOG_INTERVAL_S:
             self._signature_logged_at = mono
-            per_link = [f"{link.connection}: " + ", ".join(f"{k} {link.codec.stats[k]}" for k in SIGNATURE_STATS)
-                        for link in [self.autopilot, *self.detectors]]
+            per_link = [f"{link.connection}: " + ", ".join(f"{k} {codec.stats[k]}" for k in SIGNATURE_STATS)
+                        for link, codec in zip(self.links, self.codecs)]
             log.warning("MAVLink signing: %d packets dropped so far (%s)", drops, "; ".join(per_link))
             self._signature_drops_logged = drops
 
     def signature_drops(self) -> int:
         """Packets dropped on every link for a bad signature or for being unsigned."""
-        return sum(link.codec.stats[k] for link in [self.autopilot, *self.detectors] for k in SIGNATURE_STATS)
+        return sum(codec.stats[k] for codec in self.codecs for k in SIGNATURE_STATS)
 
     def _mission_over(self) -> bool:
         """The survey is flown and the vehicle is safe without us: holding
@@ -294,16 +295,8 @@ class Daemon:
         if self._closed:
             return
         self._closed = True
-        self.now = self.clock()
-        try:
-            for item in self.node.shutdown(self.now):
-                msg = self.bridge.to_message(item)
-                if msg is not None:
-                    self.autopilot.send(self.bridge.codec.encode(msg))
-        except Exception as exc:           # still close the links and the log below
-            self._contain("shutdown", exc)
-        for link in [self.autopilot, *self.detectors]:
-            link.close()
+        self.driver.shutdown(self._begin_pass())      # a failure is contained: still close below
+        self.driver.close()
         if self._syncer is not None:
             self._syncer.stop()
         if self.recorder is not None:
@@ -329,6 +322,19 @@ class _Syncer:
     def stop(self) -> None:
         self._stop.set()
         self._thread.join(2.0)
+
+
+def _open_recorder(config: CompanionConfig, log_dir: str | None,
+                   now: float) -> tuple[TlogRecorder | None, "_Syncer | None"]:
+    """The run's .tlog (or none, with recording off and no `log_dir`)."""
+    if not (config.recording.enabled or log_dir):
+        return None, None
+    # The loop only flushes to the OS (a crash of this process loses nothing
+    # flushed); fsync, which can stall for 100 ms on a busy SD card, runs in
+    # a background thread once a second (power loss).
+    recorder = TlogRecorder.for_run(Path(log_dir or config.recording.log_dir), now, fsync=False)
+    log.info("recording to %s", recorder.path)
+    return recorder, _Syncer(recorder)
 
 
 def _signing(config: CompanionConfig) -> Signing | None:

@@ -286,17 +286,24 @@ def test_a_daemon_shutdown_at_the_end_of_the_log_is_regenerated(flight, tmp_path
 def _session(path: Path, config: CompanionConfig, script: dict[float, list[bytes]], duration_s: float) -> Node:
     """Drive a node as the daemon does (receive a pass's packets, then tick,
     every 20 ms), recording every packet: a synthetic own tlog."""
+    from companion.runtime.driver import Driver, Port
+    from companion.runtime.transport import MemoryPipe
+
     recorder = TlogRecorder(path, fsync=False)
     node = Node(config, load_species())
-    bridge = CompanionBridge(node, on_packet=lambda t, raw, _out: recorder.record(t, raw))
+    bridge = CompanionBridge(node)
+    pipe = MemoryPipe()
+    driver = Driver(bridge, [Port("autopilot", pipe, bridge.codec.decode_packets)],
+                    record=lambda t, raw, _out: recorder.record(t, raw))
     by_tick: dict[int, list[bytes]] = {}
     for t, packets in script.items():
         by_tick.setdefault(round(t / 0.02), []).extend(packets)
     for k in range(round(duration_s / 0.02)):
         now = companion_time(k * 0.02)
         for raw in by_tick.get(k, []):
-            bridge.receive(raw, now)
-        bridge.tick(now)
+            pipe.put(raw)
+        driver.step(now)
+        pipe.take()
     recorder.close()
     return node
 
