@@ -11,9 +11,8 @@ Two ways to fly, the same node and the same MAVLink bytes:
   K x real time, default 8) and the companion (companion.runtime.daemon.Daemon in
   this process, the daemon `companion run` starts, its clock also at K x).
   The default scenario (~640 s of flight) takes about 85 s.
-* `--lockstep`: the SITL and the companion stepped together in one process
-  through an in-memory byte pipe (`python -m companion.app.lockstep_demo`, run as a
-  subprocess because the companion package never imports sim): as fast as
+* `--lockstep`: the SITL and the companion stepped together in this process
+  through an in-memory byte pipe (companion.app.lockstep_demo): as fast as
   the CPU allows (~35 s), deterministic, no wall-clock deadlines.
 
 Over UDP both processes keep wall-clock deadlines: the companion replans
@@ -62,6 +61,7 @@ from companion.core.config import config_from_mapping
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
 from companion.configfiles.reader import load_yaml
+from companion.app.lockstep_demo import fly_lockstep
 from companion.runtime.daemon import Daemon
 from companion.reports.demo_report import (build_report, draw_map, flown_config_path, replay_command, summary_table,
                                    write_flown_config, write_report)
@@ -130,24 +130,7 @@ def run(args: argparse.Namespace) -> int:
 # ---- one process ---------------------------------------------------------------
 
 def run_lockstep(args: argparse.Namespace) -> int:
-    cmd = [sys.executable, "-m", "companion.app.lockstep_demo", "--scenario", str(args.scenario),
-           "--config", str(args.config), "--report", str(args.report), "--png", str(args.png)]
-    if args.flavor:
-        cmd += ["--flavor", args.flavor]
-    if args.classic:
-        cmd.append("--classic")
-    if args.time_limit is not None:
-        cmd += ["--time-limit", str(args.time_limit)]
-    record = record_path(args)
-    if record is not None:
-        cmd += ["--record", str(record)]
-    if getattr(args, "verbose", 0):
-        cmd += ["--log-level", "INFO" if args.verbose == 1 else "DEBUG"]
-    code = subprocess.call(cmd)
-    if code == 2:
-        raise InvalidInput("--scenario/--config", f"{args.scenario}, {args.config}",
-                           "rejected by companion.app.lockstep_demo (see the line above)")
-    return code
+    return fly_lockstep(args, record_path(args))
 
 
 # ---- two processes over UDP -------------------------------------------------------

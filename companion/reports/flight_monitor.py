@@ -10,7 +10,7 @@ It only reads the node (phase, mission, tracks, plan, last setpoint, events)
 and never changes it. Times in the output are seconds since the first
 observation. Wall-clock planning times come from Plan.timings_ms, filled when
 the shell gives the planner a clock (companion.runtime.daemon does, and so does
-`python -m companion.app.lockstep_demo`).
+`companion demo --lockstep`).
 """
 
 from __future__ import annotations

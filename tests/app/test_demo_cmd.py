@@ -1,8 +1,8 @@
 """`companion demo`: flies a scenario with the SITL and the companion and
 writes the report (ground truth + the companion's part) and a map PNG.
 
-The lockstep path runs `python -m companion.app.lockstep_demo` as a subprocess (the
-companion never imports sim) on tests/data/short_survey.yaml: a 150 m line
+The lockstep path flies in this process (companion.app.lockstep_demo) on
+tests/data/short_survey.yaml: a 150 m line
 with a resting koala 140 m off it, ~70 s of sim time, a few seconds of wall time.
 Every demo records its packets to a tlog that `companion replay` re-runs
 through the companion's core with the flown config: identical setpoints."""
@@ -153,6 +153,32 @@ def test_no_record_writes_no_tlog(tmp_path):
           "--report", str(tmp_path / "r.json"), "--png", str(tmp_path / "m.png")])
     assert not list(tmp_path.glob("*.tlog"))
     assert "replay_command" not in json.loads((tmp_path / "r.json").read_text())["demo"]
+
+
+def test_ctrl_c_during_a_lockstep_demo_exits_130_without_a_traceback_and_leaves_a_closed_tlog(
+        tmp_path, monkeypatch, capsys):
+    import logging
+
+    from companion.mavlink.tlog import read_tlog
+    from companion.reports.flight_monitor import FlightMonitor
+
+    observed = []
+    observe = FlightMonitor.observe
+
+    def interrupted_after_a_second(self, node, now):
+        observed.append(now)
+        if len(observed) == 50:                  # 1 s of sim time: the user presses Ctrl-C
+            raise KeyboardInterrupt
+        return observe(self, node, now)
+
+    monkeypatch.setattr(FlightMonitor, "observe", interrupted_after_a_second)
+    level = logging.getLogger().level
+    tlog = tmp_path / "f.tlog"
+    assert main(["demo", "--lockstep", "--scenario", str(SHORT), "--record", str(tlog),
+                 "--report", str(tmp_path / "r.json"), "--png", str(tmp_path / "m.png")]) == 130
+    assert "Traceback" not in capsys.readouterr().err
+    assert any(m.get_type() == "HEARTBEAT" for _, m in read_tlog(tlog))     # flushed and closed
+    assert logging.getLogger().level == level and not (tmp_path / "r.json").exists()
 
 
 def test_flown_config_reads_back_equal_with_zones_and_geodetic_waypoints(tmp_path):
