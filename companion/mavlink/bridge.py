@@ -40,21 +40,15 @@ class CompanionBridge:
             return
         self.node.handle(value, now, source)
 
-    def tick(self, now: float, send: Callable[[bytes], None] | None = None) -> list[bytes]:
-        """Encoded packets the node wants sent at `now`. With `send`, each goes
-        out before the node replans (Node.replan_if_due), so a plan never
-        delays a setpoint; without it the caller sends the returned packets."""
-        out = []
+    def tick(self, now: float, send: Callable[[bytes], None]) -> None:
+        """The packets the node wants sent at `now`, encoded; each goes to
+        `send` before the node replans (Node.replan_if_due), so a plan never
+        delays a setpoint."""
         for item in self.node.tick(now):
             msg = self.to_message(item)
-            if msg is None:
-                continue
-            raw = self.codec.encode(msg)
-            if send is not None:
-                send(raw)
-            out.append(raw)
+            if msg is not None:
+                send(self.codec.encode(msg))
         self.node.replan_if_due(now)
-        return out
 
     def to_message(self, item):
         """A node output value -> the MAVLink message that carries it."""

@@ -57,8 +57,8 @@ class Driver:
     (the daemon's) catches an exception from one message, the tick or the
     shutdown, so one bad packet never ends the loop; without it exceptions
     propagate (lockstep and replay want to see them). `before_tick(now)`
-    runs between receiving and ticking (lockstep tests cut telemetry or
-    switch modes there)."""
+    runs between receiving and ticking (lockstep tests switch modes or
+    watch the node there)."""
 
     def __init__(self, bridge: CompanionBridge, ports: Sequence[Port], *, record: PacketSink | None = None,
                  contain: Contain | None = None, before_tick: Callable[[float], None] | None = None) -> None:
