@@ -11,9 +11,10 @@
    line, giraffes, impala, geese, low-confidence unknowns), an autopilot
    HEARTBEAT at 1 Hz, and idle loop passes every 5 ms. The planner's window is
    1000 x 1000 cells of 1 m (window_margin_m 500, max_window_cells 1000).
-   Each loop pass is the daemon's (companion.runtime.driver over an in-memory
-   pipe): receive and decode what arrived, then tick, timed with perf_counter from the start of the pass to the last packet sent
-   (the replan runs after that); the figure is that time for every pass that
+   Each loop pass is the daemon's (companion.mavlink.driver over an in-memory
+   pipe): receive and decode what arrived, then tick, timed with perf_counter
+   from the start of the pass to the last packet sent (the replan runs after
+   that); the figure is that time for every pass that
    sent a SET_POSITION_TARGET_LOCAL_NED (20 Hz). Target p99 <= 10 ms.
 2. Full replan (predict + inflate + search + smooth): the planner's own
    timings (Plan.timings_ms, a perf_counter clock given to the planner) of
@@ -51,8 +52,8 @@ from companion.mavlink.codec import Codec
 from companion.mavlink.outbound import observation_to_animal_track
 from companion.core.messages import AnimalObservation
 from companion.core.node import Node, Phase
-from companion.runtime.driver import Driver, Port
-from companion.runtime.transport import MemoryPipe
+from companion.mavlink.driver import Driver, Port
+from companion.mavlink.transport import MemoryPipe
 
 ROOT = Path(__file__).resolve().parents[1]
 T0 = 1_800_000_000.0           # the node's clock: UNIX-like seconds

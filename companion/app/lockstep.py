@@ -1,9 +1,9 @@
 """The SITL world and the companion in one process, stepped together.
 
-Bytes go through an in-memory pipe (companion.runtime.transport.MemoryPipe)
+Bytes go through an in-memory pipe (companion.mavlink.transport.MemoryPipe)
 but are real MAVLink both ways: the world's autopilot and detector encode,
 the companion's codec decodes, and back. The companion runs the daemon's own
-loop (companion.runtime.driver); waiting on the pipe steps the World by one
+loop (companion.mavlink.driver); waiting on the pipe steps the World by one
 companion tick of sim time. The companion's clock is the sim's, shifted to a
 fixed UNIX epoch and cut to whole microseconds like a .tlog, so a recorded
 lockstep flight replays bit for bit (companion.replay).
@@ -28,8 +28,8 @@ from companion.configfiles.reader import load_species
 from companion.mavlink.bridge import CompanionBridge
 from companion.core.node import Node, Phase
 from companion.mavlink.recorder import TlogRecorder
-from companion.runtime.driver import Driver, Port, time_plans_with
-from companion.runtime.transport import MemoryPipe
+from companion.mavlink.driver import Driver, Port, time_plans_with
+from companion.mavlink.transport import MemoryPipe
 from sim.world import World
 
 log = logging.getLogger(__name__)

@@ -1,6 +1,6 @@
 """The companion between MAVLink messages and the pure node: translate ->
 node.handle, and node.tick -> encode. No sockets, no clock and no decoding:
-companion.runtime.driver decodes what each link received and drives a
+companion.mavlink.driver decodes what each link received and drives a
 `CompanionBridge` at the daemon's, the replay's or the lockstep sim's time.
 """
 

@@ -3,7 +3,7 @@ connection layer (mavutil).
 
 mavutil opens the transport from a connection string; its own parser and
 process-wide dialect are never used. `Link` is a transport of raw bytes
-(companion.runtime.transport): what `mavfile.recv()` returns goes to the
+(companion.mavlink.transport): what `mavfile.recv()` returns goes to the
 driver loop, which decodes it with the link's `Codec` (wildlife dialect,
 MAVLink 2), and encoded packets go to `mavfile.write()`.
 
@@ -62,7 +62,7 @@ def open_transport(connection: str, system_id: int, component_id: int):
 
 
 class Link:
-    """One MAVLink connection as a transport (companion.runtime.transport):
+    """One MAVLink connection as a transport (companion.mavlink.transport):
     raw bytes in and out, no decoding and no recording (the driver loop does
     both). `stats` counts send and receive errors; `last_send_s` is the
     perf_counter time of the last write (the daemon's loop latency)."""

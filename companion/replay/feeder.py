@@ -1,7 +1,7 @@
 """Our own .tlog as the driver loop's transport: one recorded pass per `wait`.
 
 The daemon and the lockstep runner record every pass of the driver loop
-(companion.runtime.driver) in its order: the packets received (inbound: any
+(companion.mavlink.driver) in its order: the packets received (inbound: any
 source component but ours), then what the tick at the same `now` sent
 (ours). So a pass of the log is a run of inbound records with one timestamp
 followed by our records with that timestamp; the next pass begins where the

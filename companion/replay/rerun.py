@@ -6,7 +6,7 @@ replay_own(log_path, config, progress) -> CoreReplay
     Our own .tlog (written by `companion run`, `companion demo`, or
     companion.app.lockstep's `fly(record_to=...)`) re-run through a fresh
     `CompanionBridge(Node(config, species))` by the same driver loop that
-    flew it (companion.runtime.driver), fed by companion.replay.feeder: every
+    flew it (companion.mavlink.driver), fed by companion.replay.feeder: every
     recorded INBOUND packet (any source component other than ours,
     `config.link.component_id`) reaches `bridge.receive_message(msg, t)` at
     its recorded time, and `bridge.tick(t)` is called once for every run of
@@ -108,7 +108,7 @@ from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
 from companion.core.state import NedState
 from companion.replay.feeder import LogFeeder
-from companion.runtime.driver import Driver, PassKind, Port
+from companion.mavlink.driver import Driver, PassKind, Port
 from companion.core.messages import AnimalObservation
 from companion.core.mission import Goal
 from companion.core.navigator import Navigator

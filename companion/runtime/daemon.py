@@ -1,8 +1,8 @@
 """The companion daemon: the imperative shell around the pure node.
 
-One loop, one thread: companion.runtime.driver's loop over the links
+One loop, one thread: companion.mavlink.driver's loop over the links
 (autopilot + detectors, pymavlink connections or any other
-companion.runtime.transport): each pass hands what every link received to
+companion.mavlink.transport): each pass hands what every link received to
 the node, then ticks it and sends what it produced. The clock
 is monotonic but anchored to the UNIX epoch at start and quantised to whole
 microseconds, the .tlog's resolution: the node's `now`, the recorded
@@ -58,8 +58,8 @@ from companion.mavlink.link import Link
 from companion.core.node import Node, Phase
 from companion.mavlink.recorder import TlogRecorder
 from companion.core.species import SpeciesTable
-from companion.runtime.driver import Driver, Port, time_plans_with
-from companion.runtime.transport import Transport
+from companion.mavlink.driver import Driver, Port, time_plans_with
+from companion.mavlink.transport import Transport
 
 log = logging.getLogger(__name__)
 

@@ -286,8 +286,8 @@ def test_a_daemon_shutdown_at_the_end_of_the_log_is_regenerated(flight, tmp_path
 def _session(path: Path, config: CompanionConfig, script: dict[float, list[bytes]], duration_s: float) -> Node:
     """Drive a node as the daemon does (receive a pass's packets, then tick,
     every 20 ms), recording every packet: a synthetic own tlog."""
-    from companion.runtime.driver import Driver, Port
-    from companion.runtime.transport import MemoryPipe
+    from companion.mavlink.driver import Driver, Port
+    from companion.mavlink.transport import MemoryPipe
 
     recorder = TlogRecorder(path, fsync=False)
     node = Node(config, load_species())

@@ -17,7 +17,7 @@ from companion.configfiles.reader import load_species
 from companion.mavlink import dialect
 from companion.mavlink.codec import Codec, Signing
 from companion.runtime.daemon import AnchoredClock, Daemon
-from companion.runtime.transport import MemoryPipe
+from companion.mavlink.transport import MemoryPipe
 from companion.core.node import Phase
 from companion.mavlink.tlog import read_tlog
 from sim.scenario import load_scenario

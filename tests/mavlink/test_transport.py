@@ -1,6 +1,6 @@
 """The in-memory pipe: a working transport, not a mock."""
 
-from companion.runtime.transport import MemoryPipe
+from companion.mavlink.transport import MemoryPipe
 
 
 def test_what_the_peer_puts_is_received_once_in_order_and_empty_puts_are_nothing():

@@ -10,8 +10,8 @@ from companion.core.node import Node, Phase
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
-from companion.runtime.driver import Driver, PassKind, Port
-from companion.runtime.transport import MemoryPipe
+from companion.mavlink.driver import Driver, PassKind, Port
+from companion.mavlink.transport import MemoryPipe
 
 T0 = 1_800_000_000.0
 

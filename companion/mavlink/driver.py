@@ -14,7 +14,9 @@ Three shells run this same loop with their own transports and clocks:
 companion.runtime.daemon (pymavlink links, the anchored wall clock),
 companion.app.lockstep (a MemoryPipe to the sim World, the sim's clock) and
 companion.replay.rerun's replay of our own .tlog (a LogFeeder, the log's
-clock). The driver holds no clock: `now` is always an argument.
+clock). The driver holds no clock: `now` is always an argument. It lives
+in the MAVLink boundary, below those three (sibling layers that must not
+import each other), so each of them can run it.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from typing import Callable, Sequence
 from companion.core.node import Node
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Packet
-from companion.runtime.transport import Transport
+from companion.mavlink.transport import Transport
 
 PacketSink = Callable[[float, bytes, bool], None]     # (now, raw packet, outgoing)
 Contain = Callable[[str, Exception], None]            # (stage, error): count and log, carry on

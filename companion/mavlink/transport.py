@@ -1,4 +1,4 @@
-"""How bytes reach the driver loop (companion.runtime.driver) and leave it.
+"""How bytes reach the driver loop (companion.mavlink.driver) and leave it.
 
 A transport is one link's bytes, nothing more: it neither decodes nor
 records (the driver does both, in one place per link) and holds no clock of
