@@ -10,9 +10,10 @@ import logging
 from typing import Callable
 
 from companion.mavlink import codec as mav
+from companion.mavlink import dialect
 from companion.mavlink.codec import Codec
 from companion.core.telemetry import Rejected
-from companion.core.messages import Command, OperatorText, OwnHeartbeat, Setpoint
+from companion.core.messages import Command, NodeOutput, OperatorText, OwnHeartbeat, Setpoint
 from companion.core.node import Node
 
 log = logging.getLogger(__name__)
@@ -28,7 +29,7 @@ class CompanionBridge:
         self.node = node
         self.codec = codec or Codec(link.system_id, link.component_id)
 
-    def receive_message(self, msg, now: float, link: str = "autopilot") -> None:
+    def receive_message(self, msg: dialect.MAVLink_message, now: float, link: str = "autopilot") -> None:
         """One decoded message from the autopilot or a detector link."""
         kind = msg.get_type()
         if link != "autopilot" and kind != "ANIMAL_TRACK":
@@ -50,7 +51,7 @@ class CompanionBridge:
                 send(self.codec.encode(msg))
         self.node.replan_if_due(now)
 
-    def to_message(self, item):
+    def to_message(self, item: NodeOutput) -> dialect.MAVLink_message | None:
         """A node output value -> the MAVLink message that carries it."""
         target = self.node.autopilot or (self.node.config.link.system_id,
                                          self.node.config.link.autopilot_component_id)

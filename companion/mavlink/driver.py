@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from companion.core.node import Node
+from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Packet
 from companion.mavlink.transport import Transport
@@ -149,7 +150,7 @@ class Driver:
         if self.autopilot.transport.send(raw) and self.record is not None:
             self.record(now, raw, True)
 
-    def _hand_over(self, msg, now: float, role: str) -> None:
+    def _hand_over(self, msg: dialect.MAVLink_message, now: float, role: str) -> None:
         try:
             self.bridge.receive_message(msg, now, role)
         except Exception as exc:

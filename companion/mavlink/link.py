@@ -22,6 +22,7 @@ import collections
 import logging
 import select
 import time
+from typing import Any
 
 from pymavlink import mavutil
 
@@ -42,7 +43,7 @@ class LinkError(CompanionError):
         self.why = why
 
 
-def open_transport(connection: str, system_id: int, component_id: int):
+def open_transport(connection: str, system_id: int, component_id: int) -> Any:
     """Open a pymavlink mavfile for `connection` (see the module docstring)."""
     device, baud = connection, 115200
     is_serial = "," in connection and not connection.startswith(("udp", "tcp", "mcast", "uds", "unix"))
@@ -124,7 +125,7 @@ class Link:
     def __enter__(self) -> "Link":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def _read(self) -> bytes:
