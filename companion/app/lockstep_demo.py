@@ -23,12 +23,19 @@ import sys
 import time
 from pathlib import Path
 
+from companion.app.lockstep import companion_config, companion_time, fly
 from companion.configfiles.loader import load_config
 from companion.configfiles.reader import load_species
-from companion.reports.demo_report import (build_report, draw_map, flown_config_path, replay_command, summary_table,
-                                   write_flown_config, write_report)
+from companion.reports.demo_report import (
+    build_report,
+    draw_map,
+    flown_config_path,
+    replay_command,
+    summary_table,
+    write_flown_config,
+    write_report,
+)
 from companion.reports.flight_monitor import FlightMonitor
-from companion.app.lockstep import companion_config, companion_time, fly
 from sim.scenario import load_scenario
 
 PROGRESS_EVERY_S = 2.0     # wall clock

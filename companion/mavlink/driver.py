@@ -22,8 +22,8 @@ import each other), so each of them can run it.
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 from companion.core.node import Node
 from companion.mavlink import dialect

@@ -16,7 +16,8 @@ its own that the node sees. Three implementations:
 from __future__ import annotations
 
 from collections import deque
-from typing import Callable, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 
 class Transport(Protocol):

@@ -21,8 +21,8 @@ time (other bytes are decoded by a Codec).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import Iterable, Iterator
 
 from companion.mavlink.codec import Codec, Packet
 from companion.mavlink.tlog import TlogRecord

@@ -4,8 +4,8 @@ and when its loop waits, passes and ends."""
 
 import pytest
 
-from companion.core.config import CompanionConfig
 from companion.configfiles.reader import load_species
+from companion.core.config import CompanionConfig
 from companion.core.node import Node, Phase
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge

@@ -12,14 +12,14 @@ import time
 
 import pytest
 
-from companion.core.config import CompanionConfig, LinkConfig, MissionConfig, RecordingConfig, Waypoint
 from companion.configfiles.reader import load_species
+from companion.core.config import CompanionConfig, LinkConfig, MissionConfig, RecordingConfig, Waypoint
+from companion.core.node import Phase
 from companion.mavlink import dialect
 from companion.mavlink.codec import Codec, Signing
-from companion.runtime.daemon import AnchoredClock, Daemon
-from companion.mavlink.transport import MemoryPipe
-from companion.core.node import Phase
 from companion.mavlink.tlog import read_tlog
+from companion.mavlink.transport import MemoryPipe
+from companion.runtime.daemon import AnchoredClock, Daemon
 from sim.scenario import load_scenario
 from sim.server import SimServer, parse_endpoint
 from sim.world import World
@@ -243,8 +243,8 @@ def test_tracks_arrive_on_an_extra_detector_link_only_from_detector_components()
     """--detector CONN: an onboard detector process talks to the companion
     directly; its ANIMAL_TRACKs reach the track table, a stranger's do not,
     and nothing but tracks is taken from a detector link."""
-    from companion.mavlink.outbound import observation_to_animal_track
     from companion.core.messages import AnimalObservation
+    from companion.mavlink.outbound import observation_to_animal_track
 
     detector_link = MemoryPipe("detector")
     daemon = Daemon(CompanionConfig(recording=RecordingConfig(enabled=False)), load_species(),
@@ -445,8 +445,8 @@ class UdpPeer:
 
 @pytest.mark.udp
 def test_tracks_arrive_over_udp_on_an_extra_detector_link_only_from_detector_components():
-    from companion.mavlink.outbound import observation_to_animal_track
     from companion.core.messages import AnimalObservation
+    from companion.mavlink.outbound import observation_to_animal_track
 
     detector_port = free_udp_port()
     config = CompanionConfig(recording=RecordingConfig(enabled=False))
