@@ -57,7 +57,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from companion.core.config import config_from_mapping
+from companion.core.config import CompanionConfig, MissionConfig, config_from_mapping
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
 from companion.configfiles.reader import load_yaml
@@ -139,7 +139,7 @@ def run_lockstep(args: argparse.Namespace) -> int:
 class ScenarioInfo:
     flavor: str
     time_limit_s: float
-    mission: object            # companion.core.config.MissionConfig
+    mission: MissionConfig
 
 
 def scenario_info(path: Path) -> ScenarioInfo:
@@ -176,15 +176,11 @@ def run_udp(args: argparse.Namespace) -> int:
     if not getattr(args, "verbose", 0):
         # The progress line carries phase and safety state; -v shows every log line.
         logging.getLogger("companion").setLevel(logging.ERROR)
-    config = dataclasses.replace(base, mission=info.mission)
-    if args.classic:
-        config = dataclasses.replace(config, planner=dataclasses.replace(config.planner, classic=True))
+    record = record_path(args)
+    config = _flight_config(base, info.mission, classic=args.classic, recording=record is not None)
     flavor = args.flavor or info.flavor
     limit_s = args.time_limit if args.time_limit is not None else info.time_limit_s
     port = free_udp_port()
-    record = record_path(args)
-    if record is None:
-        config = dataclasses.replace(config, recording=dataclasses.replace(config.recording, enabled=False))
     args.report.parent.mkdir(parents=True, exist_ok=True)
     log_dir = None
     if record is not None:
@@ -233,12 +229,7 @@ def run_udp(args: argparse.Namespace) -> int:
             text = sim_log.read_text(errors="replace").strip()
             raise InvalidInput("sim", " ".join(cmd), f"the SITL wrote no report: {text[-500:] or 'no output'}")
         ground_truth = json.loads(sim_report.read_text())
-    replay = {}
-    if record is not None and daemon.recorder is not None and daemon.recorder.path.exists():
-        os.replace(daemon.recorder.path, record)     # the daemon names its log by start time
-        written = write_flown_config(config, flown_config_path(record), tlog=record, scenario=args.scenario)
-        replay = {"tlog": str(record), "flown_config": str(written),
-                  "replay_command": replay_command(record, args.config if config == base else written)}
+    replay = _keep_recording(daemon, record, config, base, args)
     report = build_report(ground_truth, monitor.companion_part(), mode="udp", speed_x=args.speed,
                           scenario_file=str(args.scenario), classic=args.classic, wall_time_s=round(wall_s, 2),
                           udp_port=port, loop_latency_ms=_latency_ms(daemon), **replay)
@@ -249,6 +240,30 @@ def run_udp(args: argparse.Namespace) -> int:
     if replay:
         print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
     return 0 if report["mission_complete"] else 1
+
+
+def _flight_config(base: CompanionConfig, mission: MissionConfig, *, classic: bool,
+                   recording: bool) -> CompanionConfig:
+    """The config the demo flies: `base` with the scenario's mission, n = 0
+    planning when `classic`, and no recording when none is wanted."""
+    config = dataclasses.replace(base, mission=mission)
+    if classic:
+        config = dataclasses.replace(config, planner=dataclasses.replace(config.planner, classic=True))
+    if not recording:
+        config = dataclasses.replace(config, recording=dataclasses.replace(config.recording, enabled=False))
+    return config
+
+
+def _keep_recording(daemon: Daemon, record: Path | None, config: CompanionConfig, base: CompanionConfig,
+                    args: argparse.Namespace) -> dict:
+    """Move the daemon's .tlog to `record`, write the flown config beside it,
+    and return the report's replay keys (none without a recording)."""
+    if record is None or daemon.recorder is None or not daemon.recorder.path.exists():
+        return {}
+    os.replace(daemon.recorder.path, record)     # the daemon names its log by start time
+    written = write_flown_config(config, flown_config_path(record), tlog=record, scenario=args.scenario)
+    return {"tlog": str(record), "flown_config": str(written),
+            "replay_command": replay_command(record, args.config if config == base else written)}
 
 
 def _stop(proc: subprocess.Popen) -> None:
