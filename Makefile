@@ -1,6 +1,6 @@
 # `make demo` and `make test` are the README's quick start: each creates .venv
 # on first use and installs the project (and its test extras) into it.
-# `make test` checks the import contracts (pyproject.toml [tool.importlinter]) first.
+# `make test` checks the import contracts (pyproject.toml [tool.importlinter]), ruff and mypy first.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -19,6 +19,8 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(VENV)/bin/lint-imports --no-cache
+	$(VENV)/bin/ruff check companion sim tests tools
+	$(VENV)/bin/mypy
 	$(PY) -m pytest -q -n 2
 
 bench: $(STAMP)

@@ -34,8 +34,8 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -150,7 +150,7 @@ class Judge:
         self.t_s: float | None = None
 
     @classmethod
-    def for_field(cls, field, species_table, **kwargs) -> "Judge":
+    def for_field(cls, field, species_table, **kwargs) -> Judge:
         """A judge for every animal of a companion.animals.field.AnimalField."""
         return cls(field.ids, field.species, species_table, **kwargs)
 

@@ -28,11 +28,11 @@ from typing import Any
 
 from companion.animals.schema import animals_from_mapping
 from companion.animals.specs import AnimalSpec
-from companion.core.config import MissionConfig, config_from_mapping
+from companion.configfiles.mapping import MappingReader
 from companion.configfiles.reader import load_species, load_yaml
+from companion.core.config import MissionConfig, config_from_mapping
 from companion.core.errors import ConfigError, InvalidInput
 from companion.core.frames import GeoOrigin
-from companion.configfiles.mapping import MappingReader
 from sim.detector import DetectorParams
 
 FLAVORS = ("px4", "ardupilot")

@@ -38,25 +38,25 @@ import operator
 import struct
 from dataclasses import dataclass, field
 
+from companion.animals.field import AnimalField
 from companion.configfiles.reader import load_species
 from companion.mavlink import dialect
 from companion.mavlink.codec import Codec
 from companion.mavlink.outbound import observation_to_animal_track
-from companion.animals.field import AnimalField
-from sim.physics import dynamics
 from sim.autopilot.autopilot import Autopilot
+from sim.autopilot.params import params_for
 from sim.autopilot.streams import Fields, Outgoing
+from sim.detector import Detector
+from sim.judge import Judge
+from sim.physics import dynamics
 from sim.physics.control_target import ControlTarget
 from sim.physics.controller import Controller
-from sim.physics.mixer import MOTORS_OFF
-from sim.detector import Detector
 from sim.physics.dynamics import QuadState
-from sim.judge import Judge
-from sim.autopilot.params import params_for
-from sim.report import ReportBuilder
+from sim.physics.mixer import MOTORS_OFF
 from sim.physics.vehicle import VehicleParams
-from sim.vehicle_file import default_vehicle
 from sim.physics.wind import Wind
+from sim.report import ReportBuilder
+from sim.vehicle_file import default_vehicle
 
 log = logging.getLogger(__name__)
 
@@ -212,7 +212,7 @@ class World:
 
     @classmethod
     def from_scenario(cls, scenario, flavor: str | None = None, *, species_table=None,
-                      vehicle: VehicleParams | None = None, **kwargs) -> "World":
+                      vehicle: VehicleParams | None = None, **kwargs) -> World:
         """The world a sim.scenario.Scenario describes; `flavor` overrides the file's."""
         flavor = flavor or scenario.flavor
         table = species_table if species_table is not None else load_species()

@@ -16,8 +16,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from companion.animals.specs import AnimalSpec
 from companion.animals.field import AnimalField
+from companion.animals.specs import AnimalSpec
 from companion.configfiles.reader import load_species
 from sim.detector import Detector
 from sim.judge import Judge

@@ -44,15 +44,15 @@ from pathlib import Path
 
 import numpy as np
 
-from companion.core.config import CompanionConfig, MissionConfig, Waypoint
 from companion.configfiles.reader import load_species
+from companion.core.config import CompanionConfig, MissionConfig, Waypoint
+from companion.core.messages import AnimalObservation
+from companion.core.node import Node, Phase
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
-from companion.mavlink.outbound import observation_to_animal_track
-from companion.core.messages import AnimalObservation
-from companion.core.node import Node, Phase
 from companion.mavlink.driver import Driver, Port
+from companion.mavlink.outbound import observation_to_animal_track
 from companion.mavlink.transport import MemoryPipe
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -228,7 +228,7 @@ class _Samples:
     plan_ms: list[float] = dataclasses.field(default_factory=list)
 
 
-def _reach_mission(loop: "_PipeLoop", node: Node, traffic: Traffic, n: float, e: float,
+def _reach_mission(loop: _PipeLoop, node: Node, traffic: Traffic, n: float, e: float,
                    d: float) -> float:
     """Bind and reach MISSION: the pilot has engaged OFFBOARD (arm_and_takeoff
     off). Returns the time reached."""

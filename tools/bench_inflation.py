@@ -41,12 +41,12 @@ def main() -> int:
     for radius in (5, 10, 25, 50, 100, 150):
         centres = rng.integers(0, args.size, (args.animals, 2))
         radii = rng.integers(max(1, radius // 2), radius + 1, args.animals) if radius > 5 else np.full(args.animals, radius)
-        times = timed(lambda: stamp(shape, centres, radii, "disk"), args.runs)
+        times = timed(lambda centres=centres, radii=radii: stamp(shape, centres, radii, "disk"), args.runs)
         print(f"{'<=' + str(radius):>14} {statistics.median(times) * 1e3:10.2f} "
               f"{min(times) * 1e3:8.2f} {max(times) * 1e3:8.2f}")
     blocked = rng.random(shape) < 0.2
     for n in (1, 3):
-        times = timed(lambda: inflate(blocked, n, "disk"), max(3, args.runs // 10))
+        times = timed(lambda n=n: inflate(blocked, n, "disk"), max(3, args.runs // 10))
         print(f"inflate(): random 20 % field, disk n={n}: median {statistics.median(times) * 1e3:.1f} ms")
     return 0
 

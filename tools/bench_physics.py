@@ -23,8 +23,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from sim.physics.control_target import ControlTarget  # noqa: E402
 from sim.physics.controller import Controller  # noqa: E402
 from sim.physics.dynamics import QuadState, step  # noqa: E402
-from sim.vehicle_file import default_vehicle  # noqa: E402
 from sim.physics.wind import Wind  # noqa: E402
+from sim.vehicle_file import default_vehicle  # noqa: E402
 
 LEGS = [
     ControlTarget.position(0.0, 0.0, -10.0, yaw_rad=0.0),
@@ -100,7 +100,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{args.seconds / cpu:.0f}x real time on one core (robust to a shared machine)")
     print(f"split (timed separately): controller {split['us_controller']:.1f} us, "
           f"dynamics {split['us_dynamics']:.1f} us, wind {split['us_wind']:.1f} us")
-    print("final position NED: (%.2f, %.2f, %.2f)" % final.position_ned)
+    north, east, down = final.position_ned
+    print(f"final position NED: ({north:.2f}, {east:.2f}, {down:.2f})")
     return 0
 
 

@@ -22,8 +22,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from companion.core.config import CompanionConfig, PlannerConfig
 from companion.configfiles.reader import load_species
+from companion.core.config import CompanionConfig, PlannerConfig
 from companion.core.guidance import Guidance, VehicleState
 from companion.core.messages import AnimalObservation
 from companion.core.planner import Planner

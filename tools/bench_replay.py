@@ -22,8 +22,8 @@ import sys
 import time
 from pathlib import Path
 
-from companion.replay.exposure import compute_exposure
 from companion.logs import read_trajectory
+from companion.replay.exposure import compute_exposure
 from companion.replay.overlay import load_overlay
 
 ROOT = Path(__file__).resolve().parents[1]

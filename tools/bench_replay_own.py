@@ -25,9 +25,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from companion.app.lockstep import companion_config, fly
 from companion.core.config import CompanionConfig
 from companion.replay.rerun import replay_own
-from companion.app.lockstep import companion_config, fly
 from sim.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent

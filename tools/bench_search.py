@@ -335,9 +335,9 @@ def main(argv=None) -> int:
         rows.append(bench_map("arena x130", blocked, [(s, g) for s, g, _ in probs], args, cpeer,
                               optimal=[o for _, _, o in probs]))
         for n in args.sizes:
-            for name, make in [("random 20%", lambda: random_field(n, 0.20, args.seed)),
-                               ("random 35%", lambda: random_field(n, 0.35, args.seed)),
-                               ("150 animals", lambda: animal_field(n, 150, args.seed))]:
+            for name, make in [("random 20%", lambda n=n: random_field(n, 0.20, args.seed)),
+                               ("random 35%", lambda n=n: random_field(n, 0.35, args.seed)),
+                               ("150 animals", lambda n=n: animal_field(n, 150, args.seed))]:
                 blocked = make()
                 s, g = corner_cells(blocked)
                 rows.append(bench_map(name, blocked, [(s, g)], args, cpeer))

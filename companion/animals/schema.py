@@ -6,10 +6,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from companion.animals.specs import (AnimalSpec, Bounds, CentreMotion, Flee, Herd, RandomWalk, Static,
-                                    WaypointWalk)
-from companion.core.errors import ConfigError
+from companion.animals.specs import AnimalSpec, Bounds, CentreMotion, Flee, Herd, RandomWalk, Static, WaypointWalk
 from companion.configfiles.mapping import MappingReader
+from companion.core.errors import ConfigError
 from companion.core.species import normalize_name
 
 # ANIMAL_TRACK.species is char[24] (companion/mavlink/wildlife.xml): the name a

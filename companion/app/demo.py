@@ -57,16 +57,23 @@ import tempfile
 import time
 from pathlib import Path
 
-from companion.core.config import CompanionConfig, MissionConfig, config_from_mapping
+from companion.app.lockstep_demo import fly_lockstep
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
 from companion.configfiles.reader import load_yaml
-from companion.app.lockstep_demo import fly_lockstep
-from companion.runtime.daemon import Daemon
-from companion.reports.demo_report import (build_report, draw_map, flown_config_path, replay_command, summary_table,
-                                   write_flown_config, write_report)
+from companion.core.config import CompanionConfig, MissionConfig, config_from_mapping
 from companion.core.errors import ConfigError, InvalidInput
+from companion.reports.demo_report import (
+    build_report,
+    draw_map,
+    flown_config_path,
+    replay_command,
+    summary_table,
+    write_flown_config,
+    write_report,
+)
 from companion.reports.flight_monitor import FlightMonitor
+from companion.runtime.daemon import Daemon
 
 log = logging.getLogger(__name__)
 

@@ -20,15 +20,15 @@ import dataclasses
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
-from companion.core.config import CompanionConfig
 from companion.configfiles.reader import load_species
-from companion.mavlink.bridge import CompanionBridge
+from companion.core.config import CompanionConfig
 from companion.core.node import Node, Phase
-from companion.mavlink.recorder import TlogRecorder
+from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.driver import Driver, Port, time_plans_with
+from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import MemoryPipe
 from sim.world import World
 

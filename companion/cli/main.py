@@ -20,7 +20,7 @@ import argparse
 import importlib
 import logging
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from companion import __version__
 from companion.core.errors import CompanionError, PlanningError

@@ -23,11 +23,11 @@ from pathlib import Path
 from typing import TextIO
 
 from companion.core.errors import InvalidInput, PlanningError
+from companion.core.search import astar
 from companion.studies.movingai import from_cell, load_map, load_scen
 from companion.studies.plan_picture import plan_canvas
 from companion.studies.plan_scenario import load_plan_scenario
 from companion.studies.plan_solver import PlanResult, solve
-from companion.core.search import astar
 
 log = logging.getLogger(__name__)
 

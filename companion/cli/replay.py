@@ -27,8 +27,9 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import TextIO
 
 from companion.cli.main import EXIT_FAILED, EXIT_OK
 from companion.logs import NoPosition

@@ -31,8 +31,8 @@ from pathlib import Path
 
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
-from companion.runtime.daemon import Daemon
 from companion.core.errors import InvalidInput
+from companion.runtime.daemon import Daemon
 
 log = logging.getLogger(__name__)
 

@@ -8,7 +8,8 @@ by the shells.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from companion.core.errors import ConfigError
 
@@ -80,7 +81,7 @@ class MappingReader:
             raise self.error(name, f"must be one of {list(choices)}, got {value!r}")
         return value
 
-    def child(self, name: str, default: Any = _MISSING) -> "MappingReader | None":
+    def child(self, name: str, default: Any = _MISSING) -> MappingReader | None:
         value = self.raw(name, default)
         if value is None:
             return None

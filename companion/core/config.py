@@ -38,8 +38,9 @@ and key named; `read_signing_key(path)` for the daemon).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, Mapping
+from typing import Any, Literal
 
 from companion.core.dataclass_mapping import build_dataclass
 from companion.core.errors import InvalidInput

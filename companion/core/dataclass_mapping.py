@@ -13,7 +13,8 @@ import dataclasses
 import math
 import types
 import typing
-from typing import TYPE_CHECKING, Any, Literal, Mapping, TypeVar
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 from companion.core.errors import ConfigError, InvalidInput
 

@@ -43,7 +43,7 @@ class GridSpec:
 
     @classmethod
     def centered(cls, center_north_m: float, center_east_m: float,
-                 size_north_m: float, size_east_m: float, cell_m: float) -> "GridSpec":
+                 size_north_m: float, size_east_m: float, cell_m: float) -> GridSpec:
         """A grid of at least the given size whose centre is the given point."""
         rows = max(1, math.ceil(size_north_m / cell_m))
         cols = max(1, math.ceil(size_east_m / cell_m))

@@ -49,8 +49,9 @@ its last command (stamped with that `now`), so use one per vehicle and call
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -75,7 +76,7 @@ class VehicleState(NedState):
     yaw_rad: float | None = None
 
     @classmethod
-    def from_local_position(cls, lp: NedState, yaw_rad: float | None = None) -> "VehicleState":
+    def from_local_position(cls, lp: NedState, yaw_rad: float | None = None) -> VehicleState:
         """From LOCAL_POSITION_NED's NedState and ATTITUDE's yaw."""
         return cls(lp.time_s, lp.north_m, lp.east_m, lp.down_m,
                    lp.v_north_m_s, lp.v_east_m_s, lp.v_down_m_s, yaw_rad)
@@ -119,7 +120,7 @@ class Guidance:
         self._ring: tuple[float, float] | None = None           # (time_s, cap) last inside a caution ring
 
     @classmethod
-    def from_config(cls, config: CompanionConfig) -> "Guidance":
+    def from_config(cls, config: CompanionConfig) -> Guidance:
         return cls(config.guidance, standoff_m=config.safety.climb_descent_standoff_m,
                    cruise_speed_m_s=config.cruise_speed_m_s, acceptance_radius_m=config.acceptance_radius_m,
                    ring_buffer_m=config.planner.margin_m, sigma_scale=config.planner.sigma_scale)
@@ -191,7 +192,7 @@ class Guidance:
             speed, why = brake, "path_end"
         return speed, why
 
-    def _remember_ring(self, near: "_ZoneLimits", now: float) -> tuple[float, str, bool, float]:
+    def _remember_ring(self, near: _ZoneLimits, now: float) -> tuple[float, str, bool, float]:
         """(speed, why, in_caution_ring, ring_cap) with the ring memory applied.
 
         A ring stays in force for ring_memory_s: a track the detector drops for a

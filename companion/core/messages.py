@@ -12,8 +12,16 @@ from dataclasses import dataclass
 from typing import TypeAlias
 
 from companion.core.state import NedState
-from companion.core.telemetry import (Attitude, CommandAck, ExtendedSysState, GlobalOrigin, GlobalPosition,
-                                      Heartbeat, HomePosition, StatusText)
+from companion.core.telemetry import (
+    Attitude,
+    CommandAck,
+    ExtendedSysState,
+    GlobalOrigin,
+    GlobalPosition,
+    Heartbeat,
+    HomePosition,
+    StatusText,
+)
 
 
 class PositionFrame(enum.IntEnum):

@@ -18,13 +18,12 @@ from dataclasses import dataclass
 from companion.core.config import CompanionConfig
 from companion.core.errors import InvalidInput, PlannerCrashed, PlanningError
 from companion.core.guidance import Guidance, VehicleState
-from companion.core.state import NedState
 from companion.core.messages import Setpoint
 from companion.core.mission import Goal
 from companion.core.planner import Plan, Planner
-from companion.core.safety import (Action, PlanError, Reason, SafetyDecision, SafetyInputs, decide,
-                                   should_announce)
+from companion.core.safety import Action, PlanError, Reason, SafetyDecision, SafetyInputs, decide, should_announce
 from companion.core.species import SpeciesTable
+from companion.core.state import NedState
 from companion.core.tracks import TrackTable
 
 log = logging.getLogger(__name__)

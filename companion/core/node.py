@@ -22,16 +22,22 @@ from companion.core.config import CompanionConfig
 from companion.core.detector_clock import DetectorClocks
 from companion.core.flavor import Flavor, flavor_for
 from companion.core.frames import GeoOrigin
-from companion.core.messages import (AnimalObservation, Command, InboundValue, NodeOutput, OperatorText,
-                                     OwnHeartbeat, Setpoint)
-from companion.core.telemetry import (Attitude, CommandAck, GlobalOrigin, Heartbeat, HomePosition,
-                                      StatusText)
-from companion.core.state import NedState
+from companion.core.messages import (
+    AnimalObservation,
+    Command,
+    InboundValue,
+    NodeOutput,
+    OperatorText,
+    OwnHeartbeat,
+    Setpoint,
+)
 from companion.core.mission import Goal, MissionProgress, resolve_goals
 from companion.core.navigator import Navigator, NavStep
 from companion.core.phase import COMMANDING, Phase
 from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
+from companion.core.state import NedState
+from companion.core.telemetry import Attitude, CommandAck, GlobalOrigin, Heartbeat, HomePosition, StatusText
 from companion.core.tracks import TrackRejected, TrackTable
 
 log = logging.getLogger(__name__)

@@ -45,8 +45,8 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -113,7 +113,7 @@ class Planner:
 
     @classmethod
     def from_config(cls, config: CompanionConfig, species: SpeciesTable,
-                    clock: Callable[[], float] | None = None) -> "Planner":
+                    clock: Callable[[], float] | None = None) -> Planner:
         # The vehicle brakes no harder than guidance commands it to.
         decel = min(config.planner.max_decel_m_s2, config.guidance.max_accel_m_s2)
         return cls(config.planner, species, geofence=config.guidance.geofence,

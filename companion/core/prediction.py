@@ -43,8 +43,8 @@ the animal can reach over the horizon while the drone could be near it:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 

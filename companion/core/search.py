@@ -49,8 +49,9 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable, SupportsIndex, cast
+from typing import SupportsIndex, cast
 
 import numpy as np
 

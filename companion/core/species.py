@@ -24,8 +24,9 @@ from __future__ import annotations
 import logging
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from companion.core.errors import ConfigError, InvalidInput
 
@@ -171,7 +172,7 @@ class SpeciesTable:
         object.__setattr__(self, "_index", index)
 
     @classmethod
-    def from_mapping(cls, data: Any, file: str = "<species>") -> "SpeciesTable":
+    def from_mapping(cls, data: Any, file: str = "<species>") -> SpeciesTable:
         """Validate a parsed species file; every problem is a ConfigError naming
         `file` and the key (`species.<name>.<key>`)."""
         if not isinstance(data, Mapping):

@@ -40,6 +40,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+
 from companion.core.config import TracksConfig
 from companion.core.messages import AnimalObservation, PositionFrame
 from companion.core.species import normalize_name
@@ -102,7 +103,7 @@ class PredictedAnimal:
     def speed_m_s(self) -> float:
         return math.hypot(self.v_north_m_s, self.v_east_m_s)
 
-    def at(self, time_s: float) -> "PredictedAnimal":
+    def at(self, time_s: float) -> PredictedAnimal:
         """The same animal extrapolated to another time (>= or < time_s)."""
         dt = time_s - self.time_s
         return PredictedAnimal(

@@ -18,8 +18,8 @@ naming the file.
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from companion.core.errors import LogError
 from companion.logs.trajectory import LogStats, Trajectory

@@ -23,9 +23,9 @@ import io
 import logging
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from pymavlink import DFReader
@@ -33,8 +33,7 @@ from pymavlink import DFReader
 from companion.core.errors import LogError
 from companion.core.frames import GeoOrigin
 from companion.logs import NoPosition
-from companion.logs.trajectory import (MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic,
-                                  mav_type_name)
+from companion.logs.trajectory import MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic, mav_type_name
 
 log = logging.getLogger(__name__)
 

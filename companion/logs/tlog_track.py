@@ -16,19 +16,18 @@ from __future__ import annotations
 
 import logging
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as apm
 
 from companion.core.frames import GeoOrigin
 from companion.logs import NoPosition
+from companion.logs.trajectory import MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic, mav_type_name
 from companion.mavlink import codec
 from companion.mavlink.tlog import read_tlog
-from companion.logs.trajectory import (MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic,
-                                  mav_type_name)
 
 log = logging.getLogger(__name__)
 

@@ -13,8 +13,8 @@ Pure: numpy and the standard library only.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping
 
 import numpy as np
 
@@ -127,7 +127,7 @@ class Trajectory:
 
     @classmethod
     def from_samples(cls, time_s, north_m, east_m, down_m, *, vn_m_s=None, ve_m_s=None, vd_m_s=None,
-                     warnings=(), **fields) -> "Trajectory":
+                     warnings=(), **fields) -> Trajectory:
         """Build from samples as a log delivers them: put them in time order
         (stable, so equal stamps keep their order) and say so if they were not."""
         t = np.asarray(time_s, dtype=float).reshape(-1)

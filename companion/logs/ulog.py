@@ -17,8 +17,8 @@ from __future__ import annotations
 import contextlib
 import io
 import logging
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from pyulog import ULog
@@ -26,8 +26,7 @@ from pyulog import ULog
 from companion.core.errors import LogError
 from companion.core.frames import GeoOrigin
 from companion.logs import NoPosition
-from companion.logs.trajectory import (MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic,
-                                  mav_type_name)
+from companion.logs.trajectory import MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic, mav_type_name
 
 log = logging.getLogger(__name__)
 

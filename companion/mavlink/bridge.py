@@ -7,14 +7,14 @@ companion.mavlink.driver decodes what each link received and drives a
 from __future__ import annotations
 
 import logging
-from typing import Callable
+from collections.abc import Callable
 
+from companion.core.messages import Command, NodeOutput, OperatorText, OwnHeartbeat, Setpoint
+from companion.core.node import Node
+from companion.core.telemetry import Rejected
 from companion.mavlink import codec as mav
 from companion.mavlink import dialect
 from companion.mavlink.codec import Codec
-from companion.core.telemetry import Rejected
-from companion.core.messages import Command, NodeOutput, OperatorText, OwnHeartbeat, Setpoint
-from companion.core.node import Node
 
 log = logging.getLogger(__name__)
 

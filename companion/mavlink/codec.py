@@ -23,17 +23,37 @@ from dataclasses import dataclass, field
 
 from companion.core.errors import InvalidInput
 from companion.mavlink import dialect
-from companion.mavlink.framing import (
-    BAD_CRC, BAD_FRAMING, INCOMPLETE, KNOWN, MAGIC_V2, MAGICS, UNKNOWN, next_magic,
-    plausible_unknown, probe, valid_packet_after,
-)
+
 # Re-exported: what callers reach as `codec.<name>` (see the module docstring).
-from companion.mavlink.framing import MAGIC_V1, split_packets  # noqa: F401
+from companion.mavlink.framing import (  # noqa: F401
+    BAD_CRC,
+    BAD_FRAMING,
+    INCOMPLETE,
+    KNOWN,
+    MAGIC_V1,
+    MAGIC_V2,
+    MAGICS,
+    UNKNOWN,
+    next_magic,
+    plausible_unknown,
+    probe,
+    split_packets,
+    valid_packet_after,
+)
 from companion.mavlink.inbound import animal_track_to_observation, translate  # noqa: F401
 from companion.mavlink.outbound import (  # noqa: F401
-    arm, command_long, disarm, do_set_mode_ardupilot, do_set_mode_px4, heartbeat_onboard_controller,
-    nav_takeoff, observation_to_animal_track, set_message_interval, setpoint_to_message,
-    setpoint_type_mask, statustext,
+    arm,
+    command_long,
+    disarm,
+    do_set_mode_ardupilot,
+    do_set_mode_px4,
+    heartbeat_onboard_controller,
+    nav_takeoff,
+    observation_to_animal_track,
+    set_message_interval,
+    setpoint_to_message,
+    setpoint_type_mask,
+    statustext,
 )
 
 __all__ = [

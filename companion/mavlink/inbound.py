@@ -9,17 +9,29 @@ message type.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, TypeAlias, cast
+from collections.abc import Callable
+from typing import Any, TypeAlias, cast
 
 from companion.core.frames import GeoOrigin
 from companion.core.messages import AnimalObservation, InboundValue, PositionFrame
 from companion.core.species import normalize_name
-from companion.core.telemetry import (
-    MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4, MAV_MODE_FLAG_SAFETY_ARMED,
-    Attitude, CommandAck, ExtendedSysState, GlobalOrigin, GlobalPosition, Heartbeat,
-    HomePosition, LandedState, Rejected, StatusText, px4_modes,
-)
 from companion.core.state import NedState
+from companion.core.telemetry import (
+    MAV_AUTOPILOT_ARDUPILOTMEGA,
+    MAV_AUTOPILOT_PX4,
+    MAV_MODE_FLAG_SAFETY_ARMED,
+    Attitude,
+    CommandAck,
+    ExtendedSysState,
+    GlobalOrigin,
+    GlobalPosition,
+    Heartbeat,
+    HomePosition,
+    LandedState,
+    Rejected,
+    StatusText,
+    px4_modes,
+)
 from companion.mavlink import dialect
 
 MAX_ANIMAL_SPEED_M_S = 40.0         # faster than any land animal (cheetah ~ 30 m/s)

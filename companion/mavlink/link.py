@@ -122,7 +122,7 @@ class Link:
                 pass
             logger.info("MAVLink link closed: %s", self.connection)
 
-    def __enter__(self) -> "Link":
+    def __enter__(self) -> Link:
         return self
 
     def __exit__(self, *exc: object) -> None:

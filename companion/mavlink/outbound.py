@@ -15,7 +15,9 @@ from companion.core.errors import InvalidInput
 from companion.core.frames import GeoOrigin
 from companion.core.messages import AnimalObservation, PositionFrame, Setpoint
 from companion.core.telemetry import (
-    MAV_AUTOPILOT_INVALID, MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, MAV_TYPE_ONBOARD_CONTROLLER,
+    MAV_AUTOPILOT_INVALID,
+    MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+    MAV_TYPE_ONBOARD_CONTROLLER,
 )
 from companion.mavlink import dialect
 from companion.mavlink.inbound import all_finite

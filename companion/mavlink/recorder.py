@@ -17,7 +17,7 @@ from __future__ import annotations
 import logging
 import os
 import struct
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 logger = logging.getLogger(__name__)
@@ -29,7 +29,7 @@ _TIMESTAMP = struct.Struct(">Q")
 def run_log_name(start_unix_s: float, prefix: str = "companion") -> str:
     """File name for a run that started at `start_unix_s`, e.g.
     companion-20261213-171502.tlog (UTC, sorts by time)."""
-    start = datetime.fromtimestamp(start_unix_s, tz=timezone.utc)
+    start = datetime.fromtimestamp(start_unix_s, tz=UTC)
     return f"{prefix}-{start:%Y%m%d-%H%M%S}.tlog"
 
 
@@ -47,7 +47,7 @@ class TlogRecorder:
 
     @classmethod
     def for_run(cls, log_dir: str | os.PathLike[str], start_unix_s: float, prefix: str = "companion",
-                *, fsync: bool = True) -> "TlogRecorder":
+                *, fsync: bool = True) -> TlogRecorder:
         """A new log file in `log_dir` named by the run's start time; never
         appends to an older run's file (adds -1, -2, ... on a clash)."""
         directory = Path(log_dir)
@@ -103,7 +103,7 @@ class TlogRecorder:
             self._file.close()
             logger.info("tlog %s closed: %d packets", self.path, self.records)
 
-    def __enter__(self) -> "TlogRecorder":
+    def __enter__(self) -> TlogRecorder:
         return self
 
     def __exit__(self, *exc: object) -> None:

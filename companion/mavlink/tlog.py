@@ -20,15 +20,24 @@ from __future__ import annotations
 
 import logging
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
 from companion.core.errors import LogError
 from companion.mavlink import codec as mavcodec
 from companion.mavlink import dialect
-from companion.mavlink.framing import (BAD_CRC, BAD_FRAMING, INCOMPLETE, KNOWN, MAGIC_V1, MAGIC_V2, UNKNOWN,
-                                       next_magic, probe)
+from companion.mavlink.framing import (
+    BAD_CRC,
+    BAD_FRAMING,
+    INCOMPLETE,
+    KNOWN,
+    MAGIC_V1,
+    MAGIC_V2,
+    UNKNOWN,
+    next_magic,
+    probe,
+)
 
 logger = logging.getLogger(__name__)
 

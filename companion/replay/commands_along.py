@@ -30,23 +30,23 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from companion.animals.specs import AnimalSpec
 from companion.animals.field import AnimalField
+from companion.animals.specs import AnimalSpec
 from companion.core.config import CompanionConfig
 from companion.core.errors import InvalidInput
 from companion.core.guidance import VehicleState
-from companion.core.state import NedState
 from companion.core.messages import AnimalObservation
 from companion.core.mission import Goal
 from companion.core.navigator import Navigator
-from companion.replay.results import CommandTrace
 from companion.core.species import SpeciesTable
+from companion.core.state import NedState
 from companion.core.tracks import TrackTable
 from companion.logs.trajectory import Trajectory
+from companion.replay.results import CommandTrace
 
 log = logging.getLogger(__name__)
 
@@ -55,7 +55,7 @@ def species_for(config: CompanionConfig, species: SpeciesTable | None) -> Specie
     """`species`, else the table `config.species_file` names (resolved by load_config)."""
     if species is not None:
         return species
-    from companion.configfiles.reader import load_species      # reading a file: the shell's job
+    from companion.configfiles.reader import load_species  # reading a file: the shell's job
     return load_species(config.species_file)
 
 

@@ -19,13 +19,13 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 import numpy as np
 
-from companion.animals.specs import AnimalSpec
 from companion.animals.field import AnimalField
+from companion.animals.specs import AnimalSpec
 from companion.core.errors import InvalidInput
 from companion.core.species import Species, SpeciesTable
 from companion.logs.trajectory import Trajectory

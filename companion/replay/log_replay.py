@@ -16,9 +16,10 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Protocol
+from typing import Protocol
 
 from companion.core.config import CompanionConfig
 from companion.core.errors import CompanionError, InvalidInput

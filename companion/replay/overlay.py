@@ -17,9 +17,10 @@ Schema (anything else is an error naming the file and key)::
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from companion.animals.schema import animals_from_mapping
 from companion.animals.specs import AnimalSpec

@@ -70,22 +70,30 @@ from __future__ import annotations
 
 import contextlib
 import logging
-from typing import Any, Callable
-
+from collections.abc import Callable
+from typing import Any
 
 from companion.core.config import CompanionConfig
 from companion.core.errors import LogError
+from companion.core.node import Node
+from companion.core.species import SpeciesTable
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
-from companion.replay.feeder import LogFeeder
 from companion.mavlink.driver import Driver, PassKind, Port
-from companion.core.node import Node
-from companion.replay.comparison import (MAX_DIFFERENCES, SETPOINT, SHUTDOWN_TEXT, Outbound, compare, decoded,
-                                         divergence, statustext_of)
-from companion.replay.commands_along import commands_along, species_for
-from companion.replay.results import CoreReplay
-from companion.core.species import SpeciesTable
 from companion.mavlink.tlog import read_tlog
+from companion.replay.commands_along import commands_along, species_for
+from companion.replay.comparison import (
+    MAX_DIFFERENCES,
+    SETPOINT,
+    SHUTDOWN_TEXT,
+    Outbound,
+    compare,
+    decoded,
+    divergence,
+    statustext_of,
+)
+from companion.replay.feeder import LogFeeder
+from companion.replay.results import CoreReplay
 
 log = logging.getLogger(__name__)
 

@@ -4,8 +4,8 @@ the overlay (minimum distance against alert radius, disturbances)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from companion.replay.log_replay import ReplayResult
 

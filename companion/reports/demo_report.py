@@ -32,8 +32,8 @@ from typing import Any
 
 import yaml
 
-from companion.reports import render
 from companion.core.grid import GridSpec
+from companion.reports import render
 
 log = logging.getLogger(__name__)
 

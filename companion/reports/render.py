@@ -30,16 +30,26 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from companion.core.grid import GridSpec
 from companion.reports.legend import Legend
-from companion.reports.map_furniture import (Axes, Color, CornerItem, MapView, NorthArrow, ScaleBar,
-                                             check_corner, draw_corner_items, nice_floor, nice_step)
+from companion.reports.map_furniture import (
+    Axes,
+    Color,
+    CornerItem,
+    MapView,
+    NorthArrow,
+    ScaleBar,
+    check_corner,
+    draw_corner_items,
+    nice_floor,
+    nice_step,
+)
 
 log = logging.getLogger(__name__)
 
@@ -112,7 +122,7 @@ class Canvas:
 
     # ---- raster layers --------------------------------------------------------
 
-    def fill(self, mask: np.ndarray, color: Color, *, label: str | None = None) -> "Canvas":
+    def fill(self, mask: np.ndarray, color: Color, *, label: str | None = None) -> Canvas:
         """Paint every True cell of a [row, col] mask."""
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != self.grid.shape:
@@ -121,7 +131,7 @@ class Canvas:
         return self._add_legend(label, color, "box")
 
     def shade(self, values: np.ndarray, color: Color, *, vmax: float | None = None,
-              label: str | None = None) -> "Canvas":
+              label: str | None = None) -> Canvas:
         """Blend `color` into cells in proportion to values / vmax (a cost band)."""
         values = np.asarray(values, dtype=float)
         if values.shape != self.grid.shape:
@@ -137,19 +147,19 @@ class Canvas:
     # ---- vector items ---------------------------------------------------------
 
     def path(self, cells: np.ndarray | Sequence, color: Color = PATH, *, width: int | None = None,
-             label: str | None = None) -> "Canvas":
+             label: str | None = None) -> Canvas:
         """A polyline through cell centres."""
         points = [self.cell_center_px(r, c) for r, c in np.asarray(cells, dtype=float).reshape(-1, 2)]
         return self._polyline(points, color, width, label)
 
     def path_m(self, points_ne: np.ndarray | Sequence, color: Color = PATH, *, width: int | None = None,
-               label: str | None = None) -> "Canvas":
+               label: str | None = None) -> Canvas:
         """A polyline through NED (north, east) points in metres."""
         points = [self.world_px(n, e) for n, e in np.asarray(points_ne, dtype=float).reshape(-1, 2)]
         return self._polyline(points, color, width, label)
 
     def waypoints(self, cells: np.ndarray | Sequence, color: Color = WAYPOINT, *,
-                  radius_px: float | None = None, label: str | None = None) -> "Canvas":
+                  radius_px: float | None = None, label: str | None = None) -> Canvas:
         """Dots at cell centres."""
         r = radius_px if radius_px is not None else max(3.5, self.cell_px * 0.18)
         centres = [self.cell_center_px(row, col) for row, col in np.asarray(cells, dtype=float).reshape(-1, 2)]
@@ -162,7 +172,7 @@ class Canvas:
         return self._add_legend(label, color, "dot")
 
     def marker(self, cell: Sequence[int], color: Color, *, text: str | None = None,
-               label: str | None = None) -> "Canvas":
+               label: str | None = None) -> Canvas:
         """A filled square over one cell (start, goal), optionally lettered."""
         x, y = self.cell_center_px(*cell)
         half = max(5.0, self.cell_px * 0.42)   # stays visible on fine grids
@@ -176,7 +186,7 @@ class Canvas:
         return self._add_legend(label, color, "box")
 
     def point_m(self, north_m: float, east_m: float, color: Color, *, radius_px: float = 4,
-                label: str | None = None) -> "Canvas":
+                label: str | None = None) -> Canvas:
         """A dot at a NED point."""
         x, y = self.world_px(north_m, east_m)
 
@@ -187,7 +197,7 @@ class Canvas:
         return self._add_legend(label, color, "dot")
 
     def circle_m(self, north_m: float, east_m: float, radius_m: float, color: Color = CIRCLE, *,
-                 width: int = 2, label: str | None = None) -> "Canvas":
+                 width: int = 2, label: str | None = None) -> Canvas:
         """A circle outline of a radius in metres around a NED point."""
         x, y = self.world_px(north_m, east_m)
         r = radius_m / self.grid.cell_m * self.cell_px
@@ -198,7 +208,7 @@ class Canvas:
         self._vectors.append(draw)
         return self._add_legend(label, color, "line")
 
-    def text(self, cell: Sequence[float], text: str, color: Color = TEXT) -> "Canvas":
+    def text(self, cell: Sequence[float], text: str, color: Color = TEXT) -> Canvas:
         """A short label centred on a cell."""
         x, y = self.cell_center_px(*cell)
 
@@ -207,14 +217,14 @@ class Canvas:
         self._vectors.append(draw)
         return self
 
-    def legend(self, label: str, color: Color, kind: str = "box") -> "Canvas":
+    def legend(self, label: str, color: Color, kind: str = "box") -> Canvas:
         """Add a legend entry without drawing anything."""
         return self._add_legend(label, color, kind)
 
     # ---- map furniture ----------------------------------------------------------
 
     def axes(self, step_m: float | None = None, *, north_label: str = "north (m)",
-             east_label: str = "east (m)", grid: bool = True) -> "Canvas":
+             east_label: str = "east (m)", grid: bool = True) -> Canvas:
         """Metre ticks in the local NED frame: north up the left edge, east
         along the bottom, every `step_m` (default: a 1-2-5 step giving about
         8 ticks across the longer side), with faint metre grid lines under
@@ -225,7 +235,7 @@ class Canvas:
         self._axes = Axes(step, north_label, east_label, grid)
         return self
 
-    def scale_bar(self, length_m: float | None = None, *, corner: str = "auto") -> "Canvas":
+    def scale_bar(self, length_m: float | None = None, *, corner: str = "auto") -> Canvas:
         """A scale bar of `length_m` (default: a 1-2-5 length about a quarter
         of the map's width) in a corner of the map."""
         if length_m is not None and not (length_m > 0 and math.isfinite(length_m)):
@@ -236,7 +246,7 @@ class Canvas:
         self._furniture.append(ScaleBar(length_m, corner))
         return self
 
-    def north_arrow(self, *, corner: str = "auto") -> "Canvas":
+    def north_arrow(self, *, corner: str = "auto") -> Canvas:
         """An arrow marked N pointing up (the map is north up) in a corner."""
         self._furniture.append(NorthArrow(check_corner(corner)))
         return self
@@ -291,7 +301,7 @@ class Canvas:
     # ---- internals ------------------------------------------------------------
 
     def _polyline(self, points: list[tuple[float, float]], color: Color, width: int | None,
-                  label: str | None) -> "Canvas":
+                  label: str | None) -> Canvas:
         w = width if width is not None else max(2, self.cell_px // 8)
 
         def draw(d: ImageDraw.ImageDraw) -> None:
@@ -308,7 +318,7 @@ class Canvas:
         ox, oy = self._origin
         return x + ox, y + oy
 
-    def _add_legend(self, label: str | None, color: Color, kind: str) -> "Canvas":
+    def _add_legend(self, label: str | None, color: Color, kind: str) -> Canvas:
         self._legend.add(label, color, kind)
         return self
 

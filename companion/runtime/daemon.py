@@ -47,18 +47,18 @@ import os
 import signal
 import threading
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 from companion.configfiles.signing_key import read_signing_key
 from companion.core.config import CompanionConfig
+from companion.core.node import Node, Phase
+from companion.core.species import SpeciesTable
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec, Signing
-from companion.mavlink.link import Link
-from companion.core.node import Node, Phase
-from companion.mavlink.recorder import TlogRecorder
-from companion.core.species import SpeciesTable
 from companion.mavlink.driver import Driver, Port, time_plans_with
+from companion.mavlink.link import Link
+from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import Transport
 
 log = logging.getLogger(__name__)
@@ -325,7 +325,7 @@ class _Syncer:
 
 
 def _open_recorder(config: CompanionConfig, log_dir: str | None,
-                   now: float) -> tuple[TlogRecorder | None, "_Syncer | None"]:
+                   now: float) -> tuple[TlogRecorder | None, _Syncer | None]:
     """The run's .tlog (or none, with recording off and no `log_dir`)."""
     if not (config.recording.enabled or log_dir):
         return None, None

@@ -21,9 +21,10 @@ import logging
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, TextIO
+from typing import TextIO
 
 from companion.reports import render
 from companion.studies.plan_picture import plan_canvas

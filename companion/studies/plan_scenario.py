@@ -52,9 +52,10 @@ companion.studies.plan_solver's job.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -108,7 +109,7 @@ class PlanScenario:
     animals: tuple[Animal, ...]
     inflation: InflationSettings
 
-    def with_inflation(self, **changes: Any) -> "PlanScenario":
+    def with_inflation(self, **changes: Any) -> PlanScenario:
         """The same scenario with other inflation settings (e.g. n = 0, 1, 2);
         animal radii in cells follow a new fixed `n`."""
         settings = InflationSettings(**{**self.inflation.__dict__, **changes})
@@ -219,7 +220,7 @@ def parse_plan_scenario(data: Any, file: str = "<scenario>", species: SpeciesTab
     return PlanScenario(name, file, grid, start, goal, obstacles, tuple(animals), settings)
 
 
-def _parse_inflation(p: "_Parser", data: Any) -> InflationSettings:
+def _parse_inflation(p: _Parser, data: Any) -> InflationSettings:
     s = p.mapping(data, "inflation", _INFLATION)
     footprint = s.get("footprint", "disk")
     if footprint not in inflation.FOOTPRINTS:

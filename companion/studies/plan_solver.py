@@ -7,13 +7,15 @@ No file or clock access of its own: pass `timer=time.perf_counter` to
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from companion.core import inflation
-from companion.core.search import Path as SearchPath, astar
+from companion.core.search import Path as SearchPath
+from companion.core.search import astar
 from companion.core.smoothing import prune
 from companion.studies.plan_scenario import PlanScenario
 

@@ -19,13 +19,26 @@ from __future__ import annotations
 
 import math
 
+from sim.autopilot.modes import (
+    ACCEPTED,
+    FAILED,
+    FLAG_CUSTOM_MODE_ENABLED,
+    FLAG_GUIDED_ENABLED,
+    FLAG_MANUAL_INPUT_ENABLED,
+    FLAG_SAFETY_ARMED,
+    FLAG_STABILIZE_ENABLED,
+    SEVERITY_INFO,
+    TAKEOFF_REACHED_M,
+    Carrot,
+    Decision,
+    FlightLogic,
+    Mode,
+    has_position,
+    hold_at,
+)
+from sim.autopilot.params import ParamStore
 from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
-from sim.autopilot.modes import (ACCEPTED, FAILED, FLAG_CUSTOM_MODE_ENABLED, FLAG_GUIDED_ENABLED,
-                       FLAG_MANUAL_INPUT_ENABLED, FLAG_SAFETY_ARMED, FLAG_STABILIZE_ENABLED,
-                       SEVERITY_INFO, TAKEOFF_REACHED_M, Carrot, Decision, FlightLogic, Mode,
-                       has_position, hold_at)
-from sim.autopilot.params import ParamStore
 
 
 class ArduCopterLogic(FlightLogic):

@@ -27,14 +27,14 @@ from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from sim.autopilot.ardupilot import ArduCopterLogic
 from sim.autopilot.commands import CommandHandlers
-from sim.physics.control_target import ControlTarget
-from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import FlightLogic
 from sim.autopilot.params import ParamStore, params_for
 from sim.autopilot.px4 import Px4Logic
 from sim.autopilot.setpoints import SetpointHandlers
 from sim.autopilot.streams import Fields, Outgoing, StreamScheduler
-from sim.autopilot.telemetry import Telemetry, GeoProjection, object_builder
+from sim.autopilot.telemetry import GeoProjection, Telemetry, object_builder
+from sim.physics.control_target import ControlTarget
+from sim.physics.dynamics import QuadState
 
 log = logging.getLogger(__name__)
 

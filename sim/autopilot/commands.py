@@ -26,8 +26,7 @@ import math
 import struct
 
 from companion.mavlink import dialect as d
-from sim.autopilot.modes import (ACCEPTED, DENIED, FAILED, SEVERITY_CRITICAL, SEVERITY_WARNING,
-                       UNSUPPORTED, Decision)
+from sim.autopilot.modes import ACCEPTED, DENIED, FAILED, SEVERITY_CRITICAL, SEVERITY_WARNING, UNSUPPORTED, Decision
 from sim.autopilot.params import PARAM_TYPE_INT32
 from sim.autopilot.px4 import Px4Logic
 from sim.autopilot.streams import ARDUPILOT_RATES, ARDUPILOT_STREAM_GROUPS, PX4_ONBOARD_RATES, Outgoing

@@ -20,9 +20,9 @@ import logging
 import math
 from dataclasses import dataclass
 
+from sim.autopilot.params import ParamStore
 from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
-from sim.autopilot.params import ParamStore
 
 log = logging.getLogger(__name__)
 

@@ -24,11 +24,21 @@ from __future__ import annotations
 
 import math
 
+from sim.autopilot.modes import (
+    ACCEPTED,
+    DENIED,
+    SEVERITY_CRITICAL,
+    SEVERITY_INFO,
+    TAKEOFF_REACHED_M,
+    TEMPORARILY_REJECTED,
+    Decision,
+    FlightLogic,
+    Mode,
+    hold_at,
+)
+from sim.autopilot.params import ParamStore
 from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
-from sim.autopilot.modes import (ACCEPTED, DENIED, SEVERITY_CRITICAL, SEVERITY_INFO, TAKEOFF_REACHED_M,
-                       TEMPORARILY_REJECTED, Decision, FlightLogic, Mode, hold_at)
-from sim.autopilot.params import ParamStore
 
 
 class Px4Logic(FlightLogic):

@@ -24,10 +24,10 @@ from __future__ import annotations
 import math
 
 from companion.mavlink import dialect as d
-from sim.physics.control_target import ControlTarget
-from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import SEVERITY_CRITICAL, Mode, has_acceleration, has_position, has_velocity
 from sim.autopilot.streams import Outgoing
+from sim.physics.control_target import ControlTarget
+from sim.physics.dynamics import QuadState
 
 # POSITION_TARGET_TYPEMASK (common.xml): bits IGNORE a field
 POS_BITS, VEL_BITS, ACC_BITS = 0x7, 0x38, 0x1C0

@@ -44,17 +44,17 @@ class ControlTarget:
 
     @classmethod
     def position(cls, north_m: float, east_m: float, down_m: float,
-                 yaw_rad: float | None = None) -> "ControlTarget":
+                 yaw_rad: float | None = None) -> ControlTarget:
         return cls(north_m=north_m, east_m=east_m, down_m=down_m, yaw_rad=yaw_rad)
 
     @classmethod
     def velocity(cls, v_north_m_s: float, v_east_m_s: float, v_down_m_s: float,
-                 yaw_rad: float | None = None) -> "ControlTarget":
+                 yaw_rad: float | None = None) -> ControlTarget:
         return cls(v_north_m_s=v_north_m_s, v_east_m_s=v_east_m_s, v_down_m_s=v_down_m_s,
                    yaw_rad=yaw_rad)
 
     @classmethod
-    def hold(cls, state: QuadState) -> "ControlTarget":
+    def hold(cls, state: QuadState) -> ControlTarget:
         """Stay where the vehicle is now, facing where it faces."""
         return cls(north_m=state.north_m, east_m=state.east_m, down_m=state.down_m,
                    yaw_rad=state.yaw_rad)

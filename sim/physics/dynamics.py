@@ -98,20 +98,20 @@ class QuadState(NamedTuple):
     motor_thrusts_n: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # lagged, actual
     on_ground: bool = False
 
-    def replace(self, **changes) -> "QuadState":
+    def replace(self, **changes) -> QuadState:
         """A copy with some fields changed (like dataclasses.replace)."""
         return self._replace(**changes)
 
     @classmethod
     def landed(cls, north_m: float = 0.0, east_m: float = 0.0, down_m: float = 0.0,
-               yaw_rad: float = 0.0) -> "QuadState":
+               yaw_rad: float = 0.0) -> QuadState:
         """At rest on the ground at `down_m`, motors stopped."""
         return cls(north_m=north_m, east_m=east_m, down_m=down_m, yaw_rad=yaw_rad,
                    on_ground=True)
 
     @classmethod
     def hovering(cls, params: VehicleParams, north_m: float = 0.0, east_m: float = 0.0,
-                 down_m: float = -10.0, yaw_rad: float = 0.0) -> "QuadState":
+                 down_m: float = -10.0, yaw_rad: float = 0.0) -> QuadState:
         """Level and still in the air, each motor at hover thrust."""
         f = params.hover_thrust_per_motor_n
         return cls(north_m=north_m, east_m=east_m, down_m=down_m, yaw_rad=yaw_rad,

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from companion.animals.field import AnimalField
 from companion.animals.schema import animals_from_mapping
 from companion.animals.specs import AnimalSpec, Bounds, Flee, Herd, RandomWalk, Static, WaypointWalk
-from companion.animals.field import AnimalField
 from companion.configfiles.reader import load_species
 from companion.core.errors import ConfigError, InvalidInput
 

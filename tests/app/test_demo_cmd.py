@@ -19,10 +19,23 @@ from PIL import Image
 
 from companion.cli.main import main
 from companion.configfiles.loader import load_config
-from companion.core.config import CompanionConfig, MissionConfig, PlannerConfig, StaticZone, Waypoint
-from companion.core.config import config_from_mapping
-from companion.reports.demo_report import MAP_MAX_PX, REQUIRED_KEYS, build_report, config_mapping, summary_table, write_flown_config
+from companion.core.config import (
+    CompanionConfig,
+    MissionConfig,
+    PlannerConfig,
+    StaticZone,
+    Waypoint,
+    config_from_mapping,
+)
 from companion.replay.rerun import replay_own
+from companion.reports.demo_report import (
+    MAP_MAX_PX,
+    REQUIRED_KEYS,
+    build_report,
+    config_mapping,
+    summary_table,
+    write_flown_config,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = Path(__file__).resolve().parents[1] / "data"

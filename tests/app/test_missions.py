@@ -6,11 +6,11 @@ import dataclasses
 
 import pytest
 
+from companion.app.lockstep import fly
+from companion.core.node import Phase
+from companion.core.telemetry import CopterMode, Px4AutoSubMode, Px4MainMode
 from companion.mavlink import codec as mav
 from companion.mavlink.codec import Codec
-from companion.core.telemetry import CopterMode, Px4AutoSubMode, Px4MainMode
-from companion.core.node import Phase
-from companion.app.lockstep import fly
 from sim.scenario import load_scenario, scenarios_dir
 
 

@@ -10,8 +10,8 @@ import pytest
 from PIL import Image
 
 from companion.cli import main as cli
-from companion.mavlink import dialect
 from companion.cli.replay import ProgressBar
+from companion.mavlink import dialect
 from companion.replay.log_replay import replay_log
 from companion.replay.report import to_report
 from companion.replay.results import CommandTrace, CoreReplay

@@ -136,5 +136,6 @@ def nearest_reachable(blocked, start, target, diag=SQRT2, cost=None):
     """The free cell reachable from start nearest to target (Euclidean; ties:
     lower path cost, then row-major)."""
     dist = dijkstra(blocked, start, diag, cost)
-    key = lambda cell: ((cell[0] - target[0]) ** 2 + (cell[1] - target[1]) ** 2, dist[cell], cell)
+    def key(cell):
+        return ((cell[0] - target[0]) ** 2 + (cell[1] - target[1]) ** 2, dist[cell], cell)
     return min(dist, key=key)

@@ -9,8 +9,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from companion.core.errors import InvalidInput
-from companion.core.inflation import (FOOTPRINTS, clearance_cells, cost_band, footprint_mask, footprint_offsets,
-                                 inflate, path_clearance, polyline_clearance, radius_to_cells, stamp)
+from companion.core.inflation import (
+    FOOTPRINTS,
+    clearance_cells,
+    cost_band,
+    footprint_mask,
+    footprint_offsets,
+    inflate,
+    path_clearance,
+    polyline_clearance,
+    radius_to_cells,
+    stamp,
+)
 
 
 def grid(text):

@@ -2,21 +2,31 @@
 Given an autopilot's telemetry / When the node ticks / Then it sends ..."""
 
 import dataclasses
-import math
 
 import pytest
 
-from companion.core.config import CompanionConfig, MissionConfig, Waypoint
 from companion.configfiles.reader import load_species
-from companion.core.flavor import MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_DO_SET_MODE, MAV_CMD_NAV_TAKEOFF, \
-    MAV_CMD_SET_MESSAGE_INTERVAL
-from companion.core.telemetry import (MAV_AUTOPILOT_ARDUPILOTMEGA, MAV_AUTOPILOT_PX4, MAV_MODE_FLAG_SAFETY_ARMED,
-                                      CopterMode, Heartbeat, Px4AutoSubMode, Px4MainMode,
-                                      px4_custom_mode)
-from companion.core.state import NedState
+from companion.core.config import CompanionConfig, MissionConfig, Waypoint
+from companion.core.flavor import (
+    MAV_CMD_COMPONENT_ARM_DISARM,
+    MAV_CMD_DO_SET_MODE,
+    MAV_CMD_NAV_TAKEOFF,
+    MAV_CMD_SET_MESSAGE_INTERVAL,
+)
 from companion.core.messages import AnimalObservation, Command, OperatorText, OwnHeartbeat, Setpoint
 from companion.core.node import ARM_TIMEOUT_S, TAKEOFF_TIMEOUT_S, Node, Phase
 from companion.core.safety import Action, Reason, decision_for
+from companion.core.state import NedState
+from companion.core.telemetry import (
+    MAV_AUTOPILOT_ARDUPILOTMEGA,
+    MAV_AUTOPILOT_PX4,
+    MAV_MODE_FLAG_SAFETY_ARMED,
+    CopterMode,
+    Heartbeat,
+    Px4AutoSubMode,
+    Px4MainMode,
+    px4_custom_mode,
+)
 
 SPECIES = load_species()
 AUTOPILOT = (1, 1)

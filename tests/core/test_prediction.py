@@ -8,8 +8,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from companion.core.prediction import (AnimalZone, SweepParams, animal_zones, groups_of,
-                                  horizontal_keepout_m, sweep, sweep_horizon_s)
+from companion.core.prediction import (
+    AnimalZone,
+    SweepParams,
+    animal_zones,
+    groups_of,
+    horizontal_keepout_m,
+    sweep,
+    sweep_horizon_s,
+)
 from companion.core.species import Species, SpeciesTable
 from companion.core.tracks import PredictedAnimal
 

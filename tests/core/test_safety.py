@@ -8,8 +8,20 @@ import pytest
 
 from companion.core.config import SafetyConfig
 from companion.core.errors import GoalBlocked, InvalidInput, NoPath, PlannerCrashed, PlanningError, StartBlocked
-from companion.core.safety import (PLAN_ERRORS, STATUSTEXT_MAX_CHARS, TABLE, Action, Reason, SafetyDecision,
-                                   SafetyInputs, Severity, decide, decision_for, plan_error_reason, should_announce)
+from companion.core.safety import (
+    PLAN_ERRORS,
+    STATUSTEXT_MAX_CHARS,
+    TABLE,
+    Action,
+    Reason,
+    SafetyDecision,
+    SafetyInputs,
+    Severity,
+    decide,
+    decision_for,
+    plan_error_reason,
+    should_announce,
+)
 
 CFG = SafetyConfig(telemetry_timeout_s=0.5, plan_timeout_s=1.0)
 NOW = 100.0

@@ -15,7 +15,6 @@ equirectangular formula (not companion.core.frames). Times are seconds from the
 first message of the log.
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -6,8 +6,7 @@ import pytest
 
 from companion.core.errors import InvalidInput
 from companion.core.frames import EARTH_RADIUS_M, GeoOrigin
-from companion.logs.trajectory import (MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic,
-                                  mav_type_name)
+from companion.logs.trajectory import MULTICOPTER_MAV_TYPES, LogStats, Trajectory, from_geodetic, mav_type_name
 
 STATS = LogStats(format="tlog", packets=4)
 

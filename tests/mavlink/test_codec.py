@@ -12,12 +12,18 @@ from pymavlink.dialects.v20 import ardupilotmega
 
 from companion.core.errors import InvalidInput
 from companion.core.frames import GeoOrigin
+from companion.core.messages import AnimalObservation, PositionFrame, Setpoint
+from companion.core.telemetry import (
+    CopterMode,
+    LandedState,
+    Px4AutoSubMode,
+    Px4MainMode,
+    Rejected,
+    px4_custom_mode,
+    px4_modes,
+)
 from companion.mavlink import codec as c
 from companion.mavlink import dialect
-from companion.core.telemetry import (
-    CopterMode, LandedState, Px4AutoSubMode, Px4MainMode, Rejected, px4_custom_mode, px4_modes,
-)
-from companion.core.messages import AnimalObservation, PositionFrame, Setpoint
 
 ORIGIN = GeoOrigin(-2.3333, 34.8333, 1500.0)   # Serengeti
 KEY = bytes(range(32))
@@ -33,8 +39,9 @@ def elephant(**changes):
     return AnimalObservation(**fields)
 
 
-def wire(msg, sender=c.Codec(1, 191), receiver=None):
+def wire(msg, sender=None, receiver=None):
     """Encode with `sender`, decode with a fresh receiver; return the one message."""
+    sender = sender or c.Codec(1, 191)
     receiver = receiver or c.Codec(255, 190)
     [decoded] = receiver.decode(sender.encode(msg))
     return decoded

@@ -7,10 +7,10 @@ import threading
 
 import pytest
 
+from companion.core.messages import Setpoint
 from companion.mavlink import codec as c
 from companion.mavlink import dialect
 from companion.mavlink.link import Link, LinkError
-from companion.core.messages import Setpoint
 
 pytestmark = pytest.mark.udp
 

@@ -5,9 +5,9 @@ import struct
 
 from pymavlink import mavutil
 
+from companion.core.messages import AnimalObservation, Setpoint
 from companion.mavlink import codec as c
 from companion.mavlink import dialect
-from companion.core.messages import AnimalObservation, Setpoint
 from companion.mavlink.recorder import TlogRecorder, run_log_name
 
 T0 = 1_765_645_502.25   # 2025-12-13 17:05:02.25 UTC

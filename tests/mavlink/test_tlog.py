@@ -4,15 +4,13 @@ skipped, counted and reported instead of crashing."""
 
 import collections
 import struct
-from pathlib import Path
 
 import pytest
 from pymavlink import mavutil
 
 from companion.core.errors import LogError
-from companion.mavlink import codec as c
-from companion.mavlink import dialect
 from companion.core.messages import AnimalObservation, Setpoint
+from companion.mavlink import codec as c
 from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.tlog import read_tlog
 from tests.shared_data import LOGS as SHARED_LOGS
@@ -141,7 +139,7 @@ def test_truncated_file_reads_up_to_the_cut_and_says_so(tmp_path):
 
 def test_file_cut_inside_a_timestamp_is_truncated_too(tmp_path):
     # Given our own log followed by part of a timestamp
-    raw = write_log(tmp_path / "own.tlog", count=3)
+    write_log(tmp_path / "own.tlog", count=3)
     data = (tmp_path / "own.tlog").read_bytes()
     (tmp_path / "cut.tlog").write_bytes(data + b"\x00\x06\x2f")
 

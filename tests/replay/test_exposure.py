@@ -1,7 +1,6 @@
 """companion.replay.exposure: closest approach and disturbances along a flown track."""
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,9 +8,9 @@ import pytest
 from companion.animals.specs import AnimalSpec, Flee, WaypointWalk
 from companion.configfiles.reader import load_species
 from companion.core.errors import InvalidInput
-from companion.replay.exposure import _inside, compute_exposure, step_times
 from companion.core.species import Species, SpeciesTable
 from companion.logs.trajectory import LogStats, Trajectory
+from companion.replay.exposure import _inside, compute_exposure, step_times
 from tests.shared_data import LOGS
 
 STATS = LogStats(format="test", packets=0)

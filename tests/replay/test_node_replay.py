@@ -17,24 +17,24 @@ import numpy as np
 import pytest
 from pymavlink import mavutil
 
+from companion.app.lockstep import LockstepResult, companion_config, companion_time, fly
 from companion.cli import main as cli
 from companion.configfiles.loader import load_config
-from companion.core.config import CompanionConfig, MissionConfig, TracksConfig, Waypoint
 from companion.configfiles.reader import load_species
+from companion.core.config import CompanionConfig, MissionConfig, TracksConfig, Waypoint
 from companion.core.errors import InvalidInput, LogError
+from companion.core.messages import AnimalObservation
+from companion.core.node import Node
 from companion.logs import read_trajectory
+from companion.logs.trajectory import Trajectory
 from companion.mavlink import dialect
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec
 from companion.mavlink.outbound import observation_to_animal_track
-from companion.core.messages import AnimalObservation
-from companion.core.node import Node
-from companion.replay.rerun import commands_along, replay_own
 from companion.mavlink.recorder import TlogRecorder
 from companion.replay.overlay import load_overlay
+from companion.replay.rerun import commands_along, replay_own
 from companion.replay.results import CommandTrace, CoreReplay
-from companion.logs.trajectory import Trajectory
-from companion.app.lockstep import LockstepResult, companion_config, companion_time, fly
 from sim.scenario import load_scenario
 from tests.shared_data import LOGS
 
@@ -207,7 +207,7 @@ def test_log_cut_between_the_packets_of_one_tick_compares_what_was_written(fligh
     path = flight.path
     records = _record_bounds(path)
     # Find a tick with two outbound packets and cut after the first.
-    for (start, end, stamp, comp), (_s2, end2, stamp2, comp2) in zip(records, records[1:]):
+    for (_start, end, stamp, comp), (_s2, _end2, stamp2, comp2) in zip(records, records[1:]):  # noqa: B007 (`end` is read after the break)
         if comp == comp2 == 191 and stamp == stamp2:
             break
     else:

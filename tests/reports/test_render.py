@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from companion.reports import map_furniture, render
 from companion.core.grid import GridSpec
+from companion.reports import map_furniture, render
 
 GRID = GridSpec(0.0, 0.0, 1.0, rows=4, cols=6)
 PX = 10

@@ -10,9 +10,9 @@ from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
 from sim.autopilot.autopilot import Autopilot
-from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import Mode
 from sim.autopilot.params import params_for
+from sim.physics.dynamics import QuadState
 
 ORIGIN = GeoOrigin(-35.363262, 149.165237, 584.0)
 CLIENT = (245, 191)

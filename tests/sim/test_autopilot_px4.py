@@ -11,9 +11,9 @@ from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
 from sim.autopilot.autopilot import Autopilot
-from sim.physics.dynamics import QuadState
 from sim.autopilot.modes import Mode
 from sim.autopilot.params import params_for
+from sim.physics.dynamics import QuadState
 
 ORIGIN = GeoOrigin(47.397742, 8.545594, 488.0)
 CLIENT = (245, 191)          # the companion: system 245, MAV_COMP_ID_ONBOARD_COMPUTER
@@ -34,8 +34,8 @@ def autopilot(**overrides):
     return ap
 
 
-def ready(ap, state=QuadState.landed(), t=2.0):
-    ap.update(t, state, 0.02)
+def ready(ap, state=None, t=2.0):
+    ap.update(t, state or QuadState.landed(), 0.02)
     return ap
 
 

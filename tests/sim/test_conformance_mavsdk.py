@@ -8,7 +8,6 @@ timeouts are wall-clock, so the speed-up is kept modest. A random free port is
 used, never 14540.
 """
 
-import socket
 import threading
 import time
 

@@ -7,7 +7,6 @@ on a random free port.
 """
 
 import math
-import socket
 import threading
 import time
 

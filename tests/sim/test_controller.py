@@ -9,10 +9,10 @@ from companion.core.errors import InvalidInput
 from sim.physics.control_target import ControlTarget
 from sim.physics.controller import Controller
 from sim.physics.controller_params import ControllerParams
-from sim.physics.mixer import MOTORS_OFF, mix
 from sim.physics.dynamics import QuadState, rotor_torques, step
-from sim.vehicle_file import default_vehicle
+from sim.physics.mixer import MOTORS_OFF, mix
 from sim.physics.wind import Wind
+from sim.vehicle_file import default_vehicle
 
 DT = 1.0 / 250.0
 X500 = default_vehicle()

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from companion.animals.specs import AnimalSpec, WaypointWalk
 from companion.animals.field import AnimalField
+from companion.animals.specs import AnimalSpec, WaypointWalk
 from companion.core.errors import InvalidInput
 from sim.detector import Detector, DetectorParams
 

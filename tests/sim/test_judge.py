@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from companion.animals.specs import AnimalSpec, WaypointWalk
 from companion.animals.field import AnimalField
+from companion.animals.specs import AnimalSpec, WaypointWalk
 from companion.configfiles.reader import load_species
 from sim.judge import DESCENDING, TOO_FAST, Judge
 

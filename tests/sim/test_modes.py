@@ -6,12 +6,12 @@ import math
 
 import pytest
 
-from sim.physics.dynamics import QuadState
-from sim.physics.control_target import ControlTarget
 from sim.autopilot.ardupilot import ArduCopterLogic
 from sim.autopilot.modes import ACCEPTED, FAILED, TEMPORARILY_REJECTED, Mode
-from sim.autopilot.px4 import Px4Logic
 from sim.autopilot.params import params_for
+from sim.autopilot.px4 import Px4Logic
+from sim.physics.control_target import ControlTarget
+from sim.physics.dynamics import QuadState
 
 GROUND = QuadState.landed()
 AIR = QuadState(north_m=5.0, east_m=3.0, down_m=-20.0)   # hovering 20 m up, not on ground

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import yaml
 
-from companion.animals.specs import Herd, RandomWalk
 from companion.animals.field import AnimalField
+from companion.animals.specs import Herd, RandomWalk
 from companion.configfiles.reader import load_species
 from companion.core.errors import ConfigError, NoPath
 from companion.core.search import astar
-from sim.scenario import (default_scenario_path, load_scenario, scenario_from_mapping, scenarios_dir)
+from sim.scenario import default_scenario_path, load_scenario, scenario_from_mapping, scenarios_dir
 
 
 @pytest.fixture(scope="module")

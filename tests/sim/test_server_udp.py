@@ -41,7 +41,7 @@ def receive(sock, codec, seconds, until=None):
     while time.monotonic() < deadline:
         try:
             data, addr = sock.recvfrom(65535)
-        except socket.timeout:
+        except TimeoutError:
             continue
         out += codec.decode(data)
         if until is not None and until(out):

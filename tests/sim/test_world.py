@@ -6,7 +6,10 @@ import math
 import random
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from companion.configfiles.reader import load_species
 from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from companion.mavlink.codec import Codec
@@ -374,10 +377,6 @@ def test_ardupilot_rtl_climbs_to_rtl_alt_returns_home_lands_and_disarms():
     assert world.report_dict()["path"]["max_altitude_m"] >= 14.5        # climbed to RTL_ALT first
     assert abs(world.state.north_m) < 1.5 and abs(world.state.east_m) < 1.5 and world.state.on_ground
 
-
-from hypothesis import given, settings, strategies as st  # noqa: E402
-
-from companion.configfiles.reader import load_species  # noqa: E402
 
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
                    st.sampled_from([0.0, 1.0, -1.0, 21196.0, 4.0, 6.0, 1e30]))

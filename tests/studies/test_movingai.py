@@ -1,13 +1,12 @@
 """MovingAI .map/.scen: parsing, and the (x, y from top-left) -> (row from the
 bottom, col) flip at the file boundary."""
 
-from pathlib import Path
 
 import pytest
 
 from companion.core.errors import ConfigError
-from companion.studies.movingai import from_cell, load_map, load_scen, parse_map, parse_scen, to_cell
 from companion.core.search import astar
+from companion.studies.movingai import from_cell, load_map, load_scen, parse_map, parse_scen, to_cell
 from tests.shared_data import MOVINGAI
 
 DATA = MOVINGAI

@@ -7,9 +7,9 @@ import pytest
 
 from companion.configfiles.reader import load_species
 from companion.core.errors import ConfigError, NoPath
+from companion.core.smoothing import line_is_free
 from companion.studies.plan_scenario import load_plan_scenario, parse_plan_scenario
 from companion.studies.plan_solver import solve
-from companion.core.smoothing import line_is_free
 
 ROOT = Path(__file__).resolve().parents[2]
 # Every `companion plan` example (configs/plans/ holds only that schema).

@@ -10,10 +10,8 @@ REAL UDP, SLOW-ish (~15 s wall); random free ports, never 14540/14550.
 """
 
 import signal
-import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -21,6 +19,7 @@ import pytest
 mavsdk = pytest.importorskip("mavsdk")
 from mavsdk import ComponentType, Configuration, Mavsdk  # noqa: E402
 from mavsdk.plugins.telemetry import FlightMode, Telemetry  # noqa: E402
+
 from tests.net import free_udp_port, wait_for  # noqa: E402
 
 pytestmark = pytest.mark.udp      # real sockets on loopback

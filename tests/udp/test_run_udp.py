@@ -12,7 +12,6 @@ sim time, which is PX4's offboard-loss timeout (COM_OF_LOSS_T = 1 s).
 
 import json
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -20,6 +19,7 @@ from pathlib import Path
 
 import pytest
 from pymavlink import mavutil
+
 from tests.net import free_udp_port
 
 pytestmark = pytest.mark.udp      # real sockets on loopback
