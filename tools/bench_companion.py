@@ -157,8 +157,7 @@ def describe(name: str, values_ms: list[float], target_ms: float | None = None) 
 def latency_bench(seconds: float, tracks: int, seed: int, clock=time.perf_counter) -> dict:
     species = load_species()
     config = config_1000()
-    node = Node(config, species)
-    node.navigator.planner.clock = clock
+    node = Node(config, species, timing_clock=clock)
     loop = _PipeLoop(node, clock)
     traffic = Traffic()
     rng = np.random.default_rng(seed)

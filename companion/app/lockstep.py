@@ -27,7 +27,7 @@ from companion.configfiles.reader import load_species
 from companion.core.config import CompanionConfig
 from companion.core.node import Node, Phase
 from companion.mavlink.bridge import CompanionBridge
-from companion.mavlink.driver import Driver, Port, time_plans_with
+from companion.mavlink.driver import Driver, Port
 from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import MemoryPipe
 from sim.world import World
@@ -84,9 +84,7 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     world = World.from_scenario(scenario, flavor, species_table=species, epoch_s=EPOCH_S,
                                 param_overrides=param_overrides)
     world.add_endpoint("companion")
-    node = Node(companion_config(scenario, config, classic=classic), species)
-    if timing_clock is not None:
-        time_plans_with(node, timing_clock)
+    node = Node(companion_config(scenario, config, classic=classic), species, timing_clock)
     recorder = TlogRecorder(record_to) if record_to is not None else None
     bridge = CompanionBridge(node)
     pipe = world_pipe(world, drop_telemetry)

@@ -42,6 +42,7 @@ STREAMS_HZ = ((MSG_LOCAL_POSITION_NED, 30.0), (MSG_ATTITUDE, 10.0))
 class Flavor:
     """The interface; Px4 and ArduCopter implement it."""
     name = ""
+    command_mode = ""     # the mode the companion commands in, as a pilot selects it
 
     def in_command_mode(self, hb: Heartbeat) -> bool:
         raise NotImplementedError
@@ -89,6 +90,7 @@ _PX4_NAMES = {(Px4MainMode.AUTO, sub): sub.name for sub in Px4AutoSubMode}
 
 class Px4(Flavor):
     name = "px4"
+    command_mode = "OFFBOARD"
 
     def in_command_mode(self, hb: Heartbeat) -> bool:
         return hb.px4_main_mode == Px4MainMode.OFFBOARD
@@ -120,6 +122,7 @@ _COPTER_FINAL = {"hold": CopterMode.LOITER, "land": CopterMode.LAND, "rtl": Copt
 
 class ArduCopter(Flavor):
     name = "ardupilot"
+    command_mode = "GUIDED"
 
     def in_command_mode(self, hb: Heartbeat) -> bool:
         return hb.copter_mode == CopterMode.GUIDED

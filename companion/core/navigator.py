@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from companion.core.config import CompanionConfig
@@ -40,9 +41,10 @@ class NavStep:
 
 
 class Navigator:
-    def __init__(self, config: CompanionConfig, species: SpeciesTable) -> None:
+    def __init__(self, config: CompanionConfig, species: SpeciesTable,
+                 timing_clock: Callable[[], float] | None = None) -> None:
         self.config = config
-        self.planner = Planner.from_config(config, species)
+        self.planner = Planner.from_config(config, species, clock=timing_clock)
         self.guidance = Guidance.from_config(config)
         self.plan: Plan | None = None
         self.plan_error: PlanError | None = None     # the last attempt's failure, by class

@@ -17,6 +17,8 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+from collections import Counter
+from collections.abc import Callable
 
 from companion.core.config import CompanionConfig
 from companion.core.detector_clock import DetectorClocks
@@ -55,10 +57,12 @@ CLIMB_SEEN_M = 1.0          # NAV_TAKEOFF took once the vehicle is this far up
 
 
 class Node:
-    def __init__(self, config: CompanionConfig, species: SpeciesTable) -> None:
+    def __init__(self, config: CompanionConfig, species: SpeciesTable,
+                 timing_clock: Callable[[], float] | None = None) -> None:
+        """`timing_clock`: a shell's perf_counter, timing each plan (Plan.timings_ms); no decision reads it."""
         self.config = config
         self.tracks = TrackTable(config.tracks)
-        self.navigator = Navigator(config, species)
+        self.navigator = Navigator(config, species, timing_clock)
         self.phase = Phase.WAIT_AUTOPILOT
         self.flavor: Flavor | None = None
         self.autopilot: tuple[int, int] | None = None
@@ -69,7 +73,7 @@ class Node:
         self.origin: GeoOrigin | None = None
         self.home_ned: tuple[float, float, float] | None = None
         self.mission: MissionProgress | None = None
-        self.counters: dict[str, int] = {}
+        self.counters: Counter[str] = Counter()
         self.events: list[tuple[float, str]] = []      # (time, what) for reports
         self._out: list[NodeOutput] = []
         self._next_heartbeat_s = -math.inf
@@ -98,7 +102,7 @@ class Node:
             return
         if self.autopilot is None or source != self.autopilot:
             if not isinstance(value, StatusText):
-                self._count("ignored_not_from_autopilot")
+                self.counters["ignored_not_from_autopilot"] += 1
             return
         if isinstance(value, NedState):
             self.position = value
@@ -120,7 +124,7 @@ class Node:
     def handle_rejected(self, kind: str, reason: str, now: float) -> None:
         """The codec rejected a message (bad values): count it by type, carry
         on; the log says so once per type every 10 s, not per packet."""
-        self._count(f"rejected_{kind}")
+        self.counters[f"rejected_{kind}"] += 1
         if now >= self._timers.get(f"log_rejected_{kind}", -math.inf):
             log.warning("rejected %s: %s (%d so far)", kind, reason, self.counters[f"rejected_{kind}"])
             self._timers[f"log_rejected_{kind}"] = now + 10.0
@@ -151,12 +155,12 @@ class Node:
 
     def _handle_track(self, obs: AnimalObservation, now: float, source: tuple[int, int]) -> None:
         if source[1] not in self.config.link.detector_component_ids:
-            self._count("track_from_unknown_component")
+            self.counters["track_from_unknown_component"] += 1
             return
         obs = dataclasses.replace(obs, time_s=self._detector_clocks.to_ours(source[1], obs.time_s, now))
         result = self.tracks.update(obs, now)
         if isinstance(result, TrackRejected):
-            self._count(f"track_rejected_{result.reason}")
+            self.counters[f"track_rejected_{result.reason}"] += 1
 
     # ---- out -------------------------------------------------------------
     def tick(self, now: float) -> list[NodeOutput]:
@@ -192,7 +196,7 @@ class Node:
             self._arming_since_s = now
         else:
             self.phase = Phase.WAIT_PILOT
-            self._say(now, SEVERITY_NOTICE, f"Companion ready: select {self._mode_word()} to start")
+            self._say(now, SEVERITY_NOTICE, f"Companion ready: select {self._bound()[0].command_mode} to start")
 
     def _arming(self, now: float) -> None:
         flavor, hb = self._bound()
@@ -380,9 +384,6 @@ class Node:
         (log.warning if severity <= SEVERITY_WARNING else log.info)("%s", text)
         self._out.append(OperatorText(severity, text))
 
-    def _count(self, what: str) -> None:
-        self.counters[what] = self.counters.get(what, 0) + 1
-
     def _telemetry_fresh(self, now: float) -> bool:
         return (self.position is not None
                 and now - self.position_received_s <= self.config.safety.telemetry_timeout_s)
@@ -397,6 +398,3 @@ class Node:
         WAIT_AUTOPILOT has both (the binding HEARTBEAT sets them)."""
         assert self.flavor is not None and self.heartbeat is not None, "no autopilot bound yet"
         return self.flavor, self.heartbeat
-
-    def _mode_word(self) -> str:
-        return "OFFBOARD" if self._bound()[0].name == "px4" else "GUIDED"

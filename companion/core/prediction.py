@@ -50,6 +50,7 @@ import numpy as np
 
 from companion.core.errors import InvalidInput
 from companion.core.species import Species, SpeciesTable
+from companion.core.state import NedState
 from companion.core.tracks import PredictedAnimal
 
 MAX_SWEEP_INTERVALS = 64
@@ -60,8 +61,8 @@ MIN_MOVING_SPEED_M_S = 0.2
 MOVING_SIGMAS = 2.0
 
 
-@dataclass(frozen=True)
-class AnimalZone:
+@dataclass(frozen=True, kw_only=True)
+class AnimalZone(NedState):
     """One animal's keep-out as the planner and guidance see it.
 
     Position and sigma are at `time_s`; `at(t)` extrapolates. The protocol
@@ -71,12 +72,6 @@ class AnimalZone:
     key: tuple[int, int]
     species: str
     group: int
-    time_s: float
-    north_m: float
-    east_m: float
-    down_m: float
-    v_north_m_s: float
-    v_east_m_s: float
     sigma_m: float
     sigma_growth_m_s: float
     blocks: bool
@@ -189,9 +184,8 @@ def animal_zones(animals: Sequence[PredictedAnimal], species: SpeciesTable, *, f
     for a, row, label in zip(animals, rows, labels):
         keepout, caution, speed, no_descent = group[label]
         zones.append(AnimalZone(
-            key=a.key, species=row.name, group=label, time_s=a.time_s,
-            north_m=a.north_m, east_m=a.east_m, down_m=a.down_m,
-            v_north_m_s=a.v_north_m_s, v_east_m_s=a.v_east_m_s,
+            a.time_s, a.north_m, a.east_m, a.down_m, a.v_north_m_s, a.v_east_m_s,
+            key=a.key, species=row.name, group=label,
             sigma_m=a.sigma_m, sigma_growth_m_s=a.sigma_growth_m_s,
             blocks=keepout > 0, keepout_m=keepout, caution_m=caution,
             max_approach_speed_m_s=speed, forbid_descent=no_descent,

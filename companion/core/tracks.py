@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from companion.core.config import TracksConfig
 from companion.core.messages import AnimalObservation, PositionFrame
 from companion.core.species import normalize_name
+from companion.core.state import NedState
 
 log = logging.getLogger(__name__)
 
@@ -73,9 +74,9 @@ class TrackRejected:
     detail: str = ""
 
 
-@dataclass(frozen=True)
-class PredictedAnimal:
-    """A track extrapolated to `time_s` (constant velocity).
+@dataclass(frozen=True, kw_only=True)
+class PredictedAnimal(NedState):
+    """A track's NedState extrapolated to `time_s` (constant velocity).
 
     `sigma_m` is the 1-sigma horizontal position uncertainty at `time_s`;
     further ahead it keeps growing at `sigma_growth_m_s` (prediction.py uses
@@ -83,12 +84,6 @@ class PredictedAnimal:
     key: tuple[int, int]
     species: str
     confidence: float
-    time_s: float
-    north_m: float
-    east_m: float
-    down_m: float
-    v_north_m_s: float
-    v_east_m_s: float
     sigma_m: float
     sigma_growth_m_s: float
     age_s: float                          # time since the observation
@@ -107,10 +102,11 @@ class PredictedAnimal:
         """The same animal extrapolated to another time (>= or < time_s)."""
         dt = time_s - self.time_s
         return PredictedAnimal(
-            self.key, self.species, self.confidence, time_s,
-            self.north_m + self.v_north_m_s * dt, self.east_m + self.v_east_m_s * dt, self.down_m,
-            self.v_north_m_s, self.v_east_m_s, self.sigma_m + self.sigma_growth_m_s * abs(dt),
-            self.sigma_growth_m_s, self.age_s + dt, self.alert_radius_override_m, self.velocity_sigma_m_s)
+            time_s, self.north_m + self.v_north_m_s * dt, self.east_m + self.v_east_m_s * dt, self.down_m,
+            self.v_north_m_s, self.v_east_m_s, key=self.key, species=self.species, confidence=self.confidence,
+            sigma_m=self.sigma_m + self.sigma_growth_m_s * abs(dt), sigma_growth_m_s=self.sigma_growth_m_s,
+            age_s=self.age_s + dt, alert_radius_override_m=self.alert_radius_override_m,
+            velocity_sigma_m_s=self.velocity_sigma_m_s)
 
 
 @dataclass(frozen=True)
@@ -227,11 +223,11 @@ class TrackTable:
     def _predicted(self, key: tuple[int, int], obs: AnimalObservation) -> PredictedAnimal:
         override = obs.alert_radius_override_m
         return PredictedAnimal(
-            key, obs.species, float(obs.confidence), obs.time_s, obs.north_m, obs.east_m, obs.down_m,
-            obs.v_north_m_s, obs.v_east_m_s, obs.position_sigma_m,
-            max(obs.velocity_sigma_m_s, self.config.sigma_growth_m_s), 0.0,
-            override if override else None,   # 0 = no override (wildlife.xml)
-            obs.velocity_sigma_m_s)
+            obs.time_s, obs.north_m, obs.east_m, obs.down_m, obs.v_north_m_s, obs.v_east_m_s,
+            key=key, species=obs.species, confidence=float(obs.confidence), sigma_m=obs.position_sigma_m,
+            sigma_growth_m_s=max(obs.velocity_sigma_m_s, self.config.sigma_growth_m_s), age_s=0.0,
+            alert_radius_override_m=override if override else None,   # 0 = no override (wildlife.xml)
+            velocity_sigma_m_s=obs.velocity_sigma_m_s)
 
     def _check(self, obs: AnimalObservation, now: float) -> tuple[str, str] | None:
         cfg = self.config

@@ -157,10 +157,3 @@ class Driver:
             if self.contain is None:
                 raise
             self.contain(f"{msg.get_type()} from {role}", exc)
-
-
-def time_plans_with(node: Node, clock: Callable[[], float]) -> None:
-    """Wall-clock timings on every plan (Plan.timings_ms) for the operator
-    and the benchmarks; no decision reads them. The one place a shell sets
-    the planner's clock: the Node takes no such argument (yet)."""
-    node.navigator.planner.clock = clock

@@ -56,7 +56,7 @@ from companion.core.node import Node, Phase
 from companion.core.species import SpeciesTable
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec, Signing
-from companion.mavlink.driver import Driver, Port, time_plans_with
+from companion.mavlink.driver import Driver, Port
 from companion.mavlink.link import Link
 from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import Transport
@@ -114,9 +114,7 @@ class Daemon:
         self.clock = clock or AnchoredClock(speed)
         self.speed = getattr(self.clock, "speed", speed)
         self.now = self.clock()
-        self.node = Node(config, species)
-        if timing_clock is not None:
-            time_plans_with(self.node, timing_clock)
+        self.node = Node(config, species, timing_clock)
         self.observer = observer
         self.exit_when_done = exit_when_done
         self.step_latency_s: collections.deque[float] = collections.deque(maxlen=LATENCY_WINDOW)

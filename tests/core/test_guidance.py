@@ -33,7 +33,8 @@ def guidance(cfg: GuidanceConfig = CFG) -> Guidance:
 
 
 def elk(north, east, key=1):
-    return PredictedAnimal((0, key), "elk", 1.0, 0.0, north, east, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return PredictedAnimal(0.0, north, east, 0.0, key=(0, key), species="elk", confidence=1.0,
+                           sigma_m=0.0, sigma_growth_m_s=0.0, age_s=0.0)
 
 
 def plan(points, animals=(), *, substituted=False) -> Plan:
@@ -370,7 +371,8 @@ def test_rings_are_widened_by_the_buffer_and_the_tracks_uncertainty():
     # Given a 5 m ring buffer, and an elk tracked with 4 m of uncertainty:
     # its 40 m ring + 5 m buffer + 2 x 4 m sigma = 53 m
     g = Guidance(CFG, standoff_m=STANDOFF_M, ring_buffer_m=5.0, sigma_scale=2.0)
-    noisy = PredictedAnimal((0, 1), "elk", 1.0, 0.0, 0.0, 100.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0)
+    noisy = PredictedAnimal(0.0, 0.0, 100.0, 0.0, key=(0, 1), species="elk", confidence=1.0,
+                            sigma_m=4.0, sigma_growth_m_s=0.0, age_s=0.0)
     path = plan([(0, 0, ALT), (0, 200, ALT)], [noisy])
 
     # When the vehicle is 50 m from the elk

@@ -36,7 +36,8 @@ def planner(config: PlannerConfig = EXACT, fence: GeofenceConfig | None = FENCE,
 
 
 def vole(north, east, vn=0.0, ve=0.0, key=1, species="vole", sigma=0.0) -> PredictedAnimal:
-    return PredictedAnimal((0, key), species, 1.0, 0.0, north, east, 0.0, vn, ve, sigma, 0.0, 0.0)
+    return PredictedAnimal(0.0, north, east, 0.0, vn, ve, key=(0, key), species=species, confidence=1.0,
+                           sigma_m=sigma, sigma_growth_m_s=0.0, age_s=0.0)
 
 
 def clearance(plan, north, east) -> float:

@@ -35,8 +35,9 @@ FLIGHT_DOWN_M = -40.0      # 40 m above the origin; animals stand at down 0
 
 def animal(north=0.0, east=0.0, vn=0.0, ve=0.0, species="elk", key=1, sigma=0.0, growth=0.0,
            confidence=1.0, override=None, t=0.0, vsigma=0.0) -> PredictedAnimal:
-    return PredictedAnimal((0, key), species, confidence, t, north, east, 0.0, vn, ve, sigma, growth, 0.0,
-                           override, vsigma)
+    return PredictedAnimal(t, north, east, 0.0, vn, ve, key=(0, key), species=species, confidence=confidence,
+                           sigma_m=sigma, sigma_growth_m_s=growth, age_s=0.0, alert_radius_override_m=override,
+                           velocity_sigma_m_s=vsigma)
 
 
 def zone_of(a: PredictedAnimal, **kw) -> AnimalZone:
