@@ -214,7 +214,8 @@ def run_udp(args: argparse.Namespace) -> int:
 
     # The companion listens first, so the SITL's first packets are not lost.
     daemon = Daemon(config, species, autopilot=f"udpin:127.0.0.1:{port}", detectors=(),
-                    log_dir=log_dir, speed=args.speed, observer=observer, exit_when_done=True)
+                    log_dir=log_dir, speed=args.speed, observer=observer, exit_when_done=True,
+                    signing_key=loaded.signing_key)
     with tempfile.TemporaryDirectory(prefix="demo-sim-") as tmp:
         sim_report = Path(tmp) / "sim_report.json"
         sim_log = Path(tmp) / "sim.log"

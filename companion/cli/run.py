@@ -107,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
         log.warning("clock running at %gx (SITL testing only)", args.speed)
     detectors = tuple(config.link.detectors) + tuple(args.detector)
     daemon = Daemon(config, species, autopilot=args.mavlink, detectors=detectors,
-                    log_dir=args.log_dir, speed=args.speed, exit_when_done=args.exit_when_done)
+                    log_dir=args.log_dir, speed=args.speed, exit_when_done=args.exit_when_done,
+                    signing_key=loaded.signing_key)
     code = daemon.run(args.duration)
     latencies = sorted(daemon.step_latency_s)
     if latencies:

@@ -101,7 +101,8 @@ class Daemon:
     progress and its report. `exit_when_done` ends `run` once the survey is
     flown and the vehicle is holding, has landed (or DONE_SETTLE_S after
     LAND), or the pilot has taken over. `timing_clock` times every plan
-    (Plan.timings_ms; None: untimed)."""
+    (Plan.timings_ms; None: untimed). `signing_key`: the key load_config read
+    (LoadedConfig.signing_key); without it a configured key file is read here."""
 
     def __init__(self, config: CompanionConfig, species: SpeciesTable, *,
                  autopilot: str | Transport | None = None,
@@ -109,7 +110,8 @@ class Daemon:
                  log_dir: str | None = None, clock: AnchoredClock | None = None,
                  speed: float = 1.0, observer: Callable[[Node, float], None] | None = None,
                  exit_when_done: bool = False,
-                 timing_clock: Callable[[], float] | None = time.perf_counter) -> None:
+                 timing_clock: Callable[[], float] | None = time.perf_counter,
+                 signing_key: bytes | None = None) -> None:
         self.config = config
         self.clock = clock or AnchoredClock(speed)
         self.speed = getattr(self.clock, "speed", speed)
@@ -126,7 +128,7 @@ class Daemon:
         self._signature_drops_logged = 0
         self._signature_logged_at = -math.inf
         self._pass_started_s = self._sent_at_s = 0.0
-        self.signing = _signing(config)     # before anything is opened: a bad key leaves nothing behind
+        self.signing = _signing(config, signing_key)     # before anything is opened: a bad key leaves nothing behind
         self.recorder, self._syncer = _open_recorder(config, log_dir, self.now)
         connections = [autopilot or config.link.autopilot,
                        *(detectors if detectors is not None else config.link.detectors)]
@@ -335,14 +337,15 @@ def _open_recorder(config: CompanionConfig, log_dir: str | None,
     return recorder, _Syncer(recorder)
 
 
-def _signing(config: CompanionConfig) -> Signing | None:
-    """The run's signing setup, or None without a key file. The key is read
-    now (load_config already checked it; a file changed since fails here
-    with the same ConfigError naming file and key)."""
+def _signing(config: CompanionConfig, key: bytes | None) -> Signing | None:
+    """The run's signing setup, or None without a key file. `key` is the one
+    load_config read; a caller without it (a test, an API user) has the
+    configured file read here, with the same ConfigError naming file and key."""
     link = config.link
     if link.signing_key_file is None:
         return None
-    key = read_signing_key(link.signing_key_file)
+    if key is None:
+        key = read_signing_key(link.signing_key_file)
     return Signing(key, time.time(), link_id=link.signing_link_id, accept_unsigned=link.accept_unsigned)
 
 

@@ -9,6 +9,7 @@ import math
 import socket
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -286,6 +287,21 @@ def test_with_a_key_unsigned_and_wrong_key_packets_are_dropped_and_counted_and_o
     assert ours and all(raw[2] & 0x01 and raw[-13] == 9 for raw in ours)     # signed flag, our link id
     assert all(m._signed for raw in ours for m in autopilot.decode(raw))
     assert autopilot.stats["unsigned_rejected"] == 0 and autopilot.stats["bad_signature"] == 0
+
+
+def test_the_key_load_config_read_is_the_one_the_daemon_signs_with(tmp_path):
+    # Given a config whose key file load_config has read, and which is gone since
+    config = signed_config(tmp_path)
+    Path(config.link.signing_key_file).unlink()
+    pipe = MemoryPipe("px4")
+    # When the daemon starts with that key and the autopilot's signed HEARTBEAT arrives
+    daemon = Daemon(config, load_species(), autopilot=pipe, detectors=(), clock=FakeClock(), signing_key=SECRET)
+    pipe.put(Codec(1, 1, signing=Signing(SECRET, time.time())).encode(px4_heartbeat()))
+    daemon.step()
+    daemon.shutdown()
+    # Then it binds and signs without reading the file again
+    assert daemon.node.autopilot == (1, 1) and daemon.signature_drops() == 0
+    assert all(raw[2] & 0x01 for raw in pipe.take())
 
 
 def test_daemon_accepts_unsigned_packets_only_when_configured(tmp_path):
