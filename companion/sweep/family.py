@@ -185,6 +185,7 @@ class Family:
     flavor: Literal["px4", "ardupilot", "both"] = "both"
     description: str = ""
     clearance_margin_m: float = 20.0
+    survey_box_half_m: float = 950.0     # waypoints within this of home, north and east (the default geofence is +-1000 m)
     max_redraws: int = 200
     file: str = field(default="<family>", compare=False)
 
@@ -193,6 +194,8 @@ class Family:
             raise InvalidInput("time_limit_s", self.time_limit_s, "must be > 0")
         if self.clearance_margin_m < 0:
             raise InvalidInput("clearance_margin_m", self.clearance_margin_m, "must be >= 0")
+        if not self.survey_box_half_m > 0:
+            raise InvalidInput("survey_box_half_m", self.survey_box_half_m, "must be > 0")
         if self.max_redraws < 0:
             raise InvalidInput("max_redraws", self.max_redraws, "must be >= 0")
         _check_weights("species", self.species)

@@ -13,6 +13,11 @@ scenario's own seed, sampled every SAMPLE_STEP_S, no drone present (no
 flight response; the half-step term covers motion between samples). A draw
 that breaks the rule is thrown away whole and redrawn with the next attempt
 number; the scenario's description records how many redraws it took.
+Two more conditions make a draw flyable at all: every waypoint lies within
+`family.survey_box_half_m` of home, north and east (inside the companion's
+geofence, or the drone could never reach it), and the time limit is at least
+TIME_PER_SURVEY times the survey at cruise speed plus TAKEOFF_LANDING_S
+(`family.time_limit_s` is the floor).
 """
 
 from __future__ import annotations
@@ -30,6 +35,8 @@ from companion.core.species import SpeciesTable
 from companion.sweep.family import Family, IntRange, Range
 
 SAMPLE_STEP_S = 1.0
+TIME_PER_SURVEY = 3.0       # time limit >= this x the survey's length at cruise speed ...
+TAKEOFF_LANDING_S = 120.0   # ... plus this
 FLAVORS = ("px4", "ardupilot")
 
 
@@ -60,7 +67,7 @@ def draw(family: Family, seed: int, species_table: SpeciesTable | None = None) -
     for attempt in range(family.max_redraws + 1):
         rng = np.random.default_rng([seed, attempt])
         scenario = _draw_once(family, seed, rng)
-        if solvable(scenario, family.clearance_margin_m, table):
+        if inside_box(scenario, family.survey_box_half_m) and solvable(scenario, family.clearance_margin_m, table):
             scenario["description"] = (f"family {family.name}, seed {seed}: {attempt} redraw(s)"
                                        f" for solvability. {family.description}").strip()
             return scenario
@@ -76,7 +83,7 @@ def _draw_once(family: Family, seed: int, rng: np.random.Generator) -> dict[str,
         "name": f"{family.name}-{seed}",
         "flavor": flavor,
         "seed": int(rng.integers(0, 2**32 - 1)),
-        "time_limit_s": family.time_limit_s,
+        "time_limit_s": _time_limit(family, waypoints, speed),
         "origin": {"lat_deg": family.origin.lat_deg, "lon_deg": family.origin.lon_deg,
                    "alt_m": family.origin.alt_m},
         "vehicle": {"north_m": 0.0, "east_m": 0.0, "down_m": 0.0,
@@ -91,6 +98,18 @@ def _draw_once(family: Family, seed: int, rng: np.random.Generator) -> dict[str,
                     "arm_and_takeoff": True, "final_action": "hold",
                     "waypoints": [{"north_m": n, "east_m": e} for n, e in waypoints]},
     }
+
+
+def inside_box(scenario: dict[str, Any], half_m: float) -> bool:
+    """Every waypoint within `half_m` of home, north and east."""
+    return all(abs(w["north_m"]) <= half_m and abs(w["east_m"]) <= half_m
+               for w in scenario["mission"]["waypoints"])
+
+
+def _time_limit(family: Family, waypoints: list[tuple[float, float]], speed_m_s: float) -> float:
+    """The family's floor, or enough time to fly the survey TIME_PER_SURVEY times over."""
+    path_m = sum(math.dist(a, b) for a, b in zip([(0.0, 0.0), *waypoints], waypoints))
+    return max(family.time_limit_s, _r(TIME_PER_SURVEY * path_m / speed_m_s + TAKEOFF_LANDING_S))
 
 
 def _survey(family: Family, rng: np.random.Generator) -> tuple[list[tuple[float, float]], float, float]:

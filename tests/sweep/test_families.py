@@ -58,6 +58,20 @@ def test_home_and_waypoints_stay_clear_of_every_true_path(stem):
             assert np.all(gap > rings), (mapping["name"], north, east)
 
 
+@pytest.mark.parametrize("stem", [p.stem for p in FAMILY_FILES])
+def test_every_survey_fits_the_geofence_and_the_time_limit(stem):
+    # Given the family's draws (the companion's default geofence is +-1000 m about home)
+    family = load_family(families_dir() / f"{stem}.yaml", TABLE)
+    for mapping in _draws(stem):
+        mission = mapping["mission"]
+        points = [(0.0, 0.0)] + [(w["north_m"], w["east_m"]) for w in mission["waypoints"]]
+        survey_s = sum(np.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:])) \
+            / mission["cruise_speed_m_s"]
+        # Then every waypoint is inside the box and there is time to fly the survey three times over
+        assert all(abs(n) <= family.survey_box_half_m and abs(e) <= family.survey_box_half_m for n, e in points)
+        assert mapping["time_limit_s"] >= 3 * survey_s + 120 - 0.01 and mapping["time_limit_s"] >= family.time_limit_s
+
+
 def test_a_family_that_cannot_be_solved_names_its_file():
     # Given a family whose animals always sit on home's doorstep
     data = load_yaml(families_dir() / "slow_walkers.yaml")
