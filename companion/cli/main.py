@@ -34,6 +34,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("replay", "companion.cli.replay"),
     ("run", "companion.cli.run"),
     ("demo", "companion.app.demo"),
+    ("sweep", "companion.cli.sweep"),
 )
 
 EXIT_OK = 0

@@ -1,0 +1,70 @@
+"""`companion sweep FAMILY.yaml ... --seeds 1-20 --configs ours,classic --out DIR`
+
+Flies every (family, seed, config) in lockstep on Dask (a local cluster of
+--workers processes, or --scheduler tcp://HOST:8786), appends each result to
+DIR/results.jsonl as it lands (a rerun skips what is there), and writes
+DIR/summary.md. Bad input (seeds, config names, a missing family file) is
+exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from companion.core.errors import InvalidInput
+from companion.sweep.flight import CONFIGS
+
+HELP = "fly scenario families over many seeds and planner configs (Dask), results.jsonl + summary.md"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("families", nargs="+", metavar="FAMILY.yaml", help="scenario family files")
+    parser.add_argument("--seeds", default="1-20", help="seeds: 'A-B' (inclusive), 'N', or a comma list of both")
+    parser.add_argument("--configs", default="ours,classic", help=f"comma list of {', '.join(CONFIGS)}")
+    parser.add_argument("--out", required=True, type=Path, help="output folder (results.jsonl, summary.md)")
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    parser.add_argument("--scheduler", default=None, help="a running Dask scheduler, e.g. tcp://HOST:8786")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'1-20' -> 1..20; '3' -> [3]; '1-3,7' -> [1, 2, 3, 7] (order kept, no repeats)."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        low, sep, high = part.partition("-")
+        try:
+            first = int(low)
+            last = int(high) if sep else first
+        except ValueError:
+            raise InvalidInput("--seeds", text,
+                               "expected A-B, N or a comma list of them (non-negative integers)") from None
+        if first < 0 or last < first:
+            raise InvalidInput("--seeds", text, f"range {part!r} is empty or negative")
+        seeds.extend(s for s in range(first, last + 1) if s not in seeds)
+    return seeds
+
+
+def parse_configs(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in CONFIGS]
+    if not names or unknown:
+        raise InvalidInput("--configs", text, f"unknown config(s) {unknown}; known: {', '.join(CONFIGS)}")
+    return list(dict.fromkeys(names))
+
+
+def run(args: argparse.Namespace) -> int:
+    seeds = parse_seeds(args.seeds)
+    configs = parse_configs(args.configs)
+    for family in args.families:
+        if not Path(family).is_file():
+            raise InvalidInput("FAMILY.yaml", family, "no such file")
+    if args.workers < 1:
+        raise InvalidInput("--workers", args.workers, "must be >= 1")
+    # Dask only when a sweep really runs (not for `companion --help`).
+    from companion.sweep.engine import run_sweep
+    outcome = run_sweep(args.families, seeds, configs, args.out, workers=args.workers, scheduler=args.scheduler)
+    print(f"sweep: {outcome.flown} flown, {outcome.skipped} already on file, {outcome.failed} failed;"
+          f" {outcome.summary_path}", file=sys.stderr)
+    return 0 if outcome.failed == 0 else 1

@@ -1,0 +1,92 @@
+"""Run a sweep's pending flights on Dask and store each as it lands.
+
+    run_sweep(["configs/families/charging.yaml"], range(1, 21), ["ours", "classic"], "out/")
+
+Local by default: a `distributed.LocalCluster` of `workers` single-threaded
+processes (the planner and the World hold the GIL; threads would not help).
+`scheduler="tcp://HOST:8786"` uses a running cluster instead; its workers
+need this package and the family files at the same paths. Each flight is
+one task with `retries=2`, so a worker that dies costs a retry, not the
+sweep. Results stream back through `as_completed` into the ResultStore, and
+a tqdm bar (with ETA) on stderr counts them.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from distributed import Client, LocalCluster, as_completed
+from tqdm import tqdm
+
+from companion.sweep.family import load_family
+from companion.sweep.flight import fly_one
+from companion.sweep.stats import write_summary
+from companion.sweep.store import ResultStore, Triple
+
+TASK_RETRIES = 2
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    flown: int          # flights finished and stored by this run
+    skipped: int        # already on file from an earlier run
+    failed: int         # raised even after the retries
+    summary_path: Path
+
+
+def run_sweep(family_paths: Sequence[str | Path], seeds: Iterable[int], configs: Sequence[str],
+              out_dir: str | Path, *, workers: int = 2, scheduler: str | None = None,
+              time_limit_s: float | None = None, client: Client | None = None) -> SweepOutcome:
+    """Fly every (family, seed, config) not yet in `out_dir`/results.jsonl.
+    `client`: an existing Dask client (tests); else `scheduler`, else a LocalCluster."""
+    store = ResultStore(out_dir)
+    by_name = {load_family(p).name: str(Path(p)) for p in family_paths}
+    seeds = list(seeds)
+    wanted: list[Triple] = [(name, s, c) for name in by_name for s in seeds for c in configs]
+    todo = store.pending(wanted)
+    skipped = len(wanted) - len(todo)
+    failed = 0
+    if todo:
+        with _client(client, scheduler, workers) as dask:
+            futures = {dask.submit(fly_one, by_name[f], s, c, time_limit_s, key=f"fly-{f}-{s}-{c}",
+                                   retries=TASK_RETRIES, pure=False): (f, s, c) for f, s, c in todo}
+            with tqdm(total=len(todo), desc="sweep", unit="flight", file=sys.stderr) as bar:
+                for future in as_completed(futures):
+                    if future.status == "error":
+                        failed += 1
+                        bar.write(f"sweep: {futures[future]} failed: {future.exception()!r}", file=sys.stderr)
+                    else:
+                        store.append(future.result())
+                    bar.update(1)
+    summary = write_summary(store.records, out_dir)
+    return SweepOutcome(flown=len(todo) - failed, skipped=skipped, failed=failed, summary_path=summary)
+
+
+class _client:
+    """The given client (left open), or one this sweep opens and closes."""
+
+    def __init__(self, given: Client | None, scheduler: str | None, workers: int) -> None:
+        self.given, self.scheduler, self.workers = given, scheduler, workers
+        self.opened: list[Any] = []
+
+    def __enter__(self) -> Client:
+        if self.given is not None:
+            return self.given
+        if self.scheduler is not None:
+            client = Client(self.scheduler)
+        else:
+            cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0", silence_logs=logging.WARNING)   # any free port
+            self.opened.append(cluster)
+            client = Client(cluster)
+        self.opened.insert(0, client)
+        return client
+
+    def __exit__(self, *_exc: object) -> None:
+        for thing in self.opened:
+            thing.close()

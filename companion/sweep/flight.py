@@ -1,0 +1,82 @@
+"""One sweep flight: `fly_one(family_path, seed, config_name) -> record`.
+
+Draws the scenario (companion.sweep.generate.draw), flies it in lockstep
+(companion.app.lockstep.fly) with the named planner config, and flattens the
+SITL judge's report into one JSON-able record (one line of results.jsonl).
+
+Configs: "ours" is configs/default.yaml as shipped; "classic" is the same
+with the paper's n = 0 planning (`planner.classic`). The paper's n-cell
+cross footprints are not offered: PlannerConfig has a `cross` footprint but
+no way to fix n (it follows from each species' keep-out), so "paper1" /
+"paper2" would not be what their names say.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from companion.app.lockstep import fly
+from companion.configfiles.loader import load_config
+from companion.configfiles.paths import default_config_path
+from companion.sweep.family import load_family
+from companion.sweep.generate import draw
+from sim.scenario import scenario_from_mapping
+
+CONFIGS: dict[str, bool] = {"ours": False, "classic": True}    # name -> classic (n = 0)
+
+
+def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float | None = None) -> dict[str, Any]:
+    """Fly (family, seed) with config `config_name`; `time_limit_s` caps
+    the family's own limit (tests). Raises KeyError on an unknown config."""
+    classic = CONFIGS[config_name]
+    started = time.perf_counter()
+    loaded = load_config(default_config_path())
+    family = load_family(family_path, loaded.species)
+    mapping = draw(family, seed, loaded.species)
+    scenario = scenario_from_mapping(mapping, file=family.file, species_table=loaded.species)
+    plan_ms: list[float] = []
+    last_plan: list[object] = [None]
+
+    def collect(_world: object, node: Any) -> None:
+        plan = node.navigator.plan
+        if plan is not None and plan is not last_plan[0]:
+            last_plan[0] = plan
+            if "total" in plan.timings_ms:
+                plan_ms.append(plan.timings_ms["total"])
+
+    limit = family.time_limit_s if time_limit_s is None else min(time_limit_s, family.time_limit_s)
+    result = fly(scenario, mapping["flavor"], loaded.config, classic=classic, time_limit_s=limit,
+                 progress=collect, timing_clock=time.perf_counter)
+    return flight_record(family.name, seed, config_name, result.report, plan_ms,
+                         wall_s=time.perf_counter() - started)
+
+
+def flight_record(family: str, seed: int, config_name: str, report: dict[str, Any], plan_ms: list[float],
+                  wall_s: float) -> dict[str, Any]:
+    """The flat record of one flight from its lockstep report."""
+    events = report["events"]
+    by_kind = Counter(str(e["kind"]) for e in events["protocol"])
+    margins = [a["margin_m"] for a in report["animals"] if a.get("margin_m") is not None]
+    return {
+        "family": family, "seed": seed, "config": config_name,
+        "flavor": report["flavor"], "scenario": report["scenario"],
+        "completed": bool(report["mission_complete"]),
+        "phase": report["companion"]["phase"],
+        "sim_time_s": report["sim_time_s"],
+        "flight_time_s": report["flight_time_s"],
+        "path_length_m": report["path"]["distance_flown_m"],
+        "disturbances": report["disturbances"],
+        "protocol_events": report["protocol_events"],
+        "protocol_too_fast": by_kind.get("too_fast", 0),
+        "protocol_descending": by_kind.get("descending", 0),
+        "protocol_other": sum(n for k, n in by_kind.items() if k not in ("too_fast", "descending")),
+        "failsafes": report["failsafes"],
+        "min_margin_m": min(margins) if margins else None,
+        "plans": report["companion"]["plans"],
+        "plan_p99_ms": round(float(np.percentile(plan_ms, 99)), 3) if plan_ms else None,
+        "wall_s": round(wall_s, 3),
+    }

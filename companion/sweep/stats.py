@@ -1,0 +1,101 @@
+"""What a sweep's records say: Wilson 95 % intervals and one summary row per
+(family, config), written as OUT/summary.md.
+
+The Wilson score interval is used because sweeps are small and rates sit
+near 0 or 1, where the normal approximation gives nonsense (0 of n: [0, 0]).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections import defaultdict
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+Z_95 = 1.959963984540054
+SUMMARY_FILE = "summary.md"
+
+
+@dataclass(frozen=True)
+class Interval:
+    low: float
+    high: float
+
+
+def wilson(k: int, n: int, z: float = Z_95) -> Interval:
+    """The Wilson score interval for k successes of n (n = 0: [0, 1])."""
+    if n <= 0:
+        return Interval(0.0, 1.0)
+    if not 0 <= k <= n:
+        raise ValueError(f"k={k} outside 0..{n}")
+    p = k / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    low = 0.0 if k == 0 else max(0.0, centre - half)      # exact ends: no rounding residue
+    high = 1.0 if k == n else min(1.0, centre + half)
+    return Interval(low, high)
+
+
+@dataclass(frozen=True)
+class Summary:
+    family: str
+    config: str
+    flights: int
+    completed: int
+    completion: Interval
+    disturbances_per_flight: float
+    disturbed_flights: int
+    disturbed: Interval
+    protocol_events_per_flight_hour: float
+    median_flight_time_s: float
+
+
+def summarize(records: Iterable[dict[str, Any]]) -> list[Summary]:
+    """One Summary per (family, config), sorted."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in records:
+        groups[(r["family"], r["config"])].append(r)
+    rows = []
+    for (family, config), rs in sorted(groups.items()):
+        n = len(rs)
+        completed = sum(1 for r in rs if r["completed"])
+        disturbed = sum(1 for r in rs if r["disturbances"] > 0)
+        hours = sum(r["flight_time_s"] for r in rs) / 3600.0
+        events = sum(r["protocol_events"] for r in rs)
+        rows.append(Summary(
+            family=family, config=config, flights=n, completed=completed, completion=wilson(completed, n),
+            disturbances_per_flight=sum(r["disturbances"] for r in rs) / n,
+            disturbed_flights=disturbed, disturbed=wilson(disturbed, n),
+            protocol_events_per_flight_hour=events / hours if hours > 0 else 0.0,
+            median_flight_time_s=statistics.median(r["flight_time_s"] for r in rs)))
+    return rows
+
+
+def _pct(i: Interval) -> str:
+    return f"{100 * i.low:.1f}–{100 * i.high:.1f} %"
+
+
+def summary_markdown(rows: list[Summary]) -> str:
+    lines = [
+        "# Sweep summary", "",
+        "Intervals are Wilson 95 %. Protocol events per hour of flight time (sim).", "",
+        "| family | config | flights | completed | completion 95 % | disturbances / flight "
+        "| flights disturbed | disturbed 95 % | protocol events / flight-h | median flight time (s) |",
+        "|---|---|---:|---:|---|---:|---:|---|---:|---:|",
+    ]
+    for s in rows:
+        lines.append(
+            f"| {s.family} | {s.config} | {s.flights} | {s.completed} | {_pct(s.completion)} "
+            f"| {s.disturbances_per_flight:.3f} | {s.disturbed_flights} | {_pct(s.disturbed)} "
+            f"| {s.protocol_events_per_flight_hour:.2f} | {s.median_flight_time_s:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_summary(records: Iterable[dict[str, Any]], out_dir: str | Path) -> Path:
+    path = Path(out_dir) / SUMMARY_FILE
+    path.write_text(summary_markdown(summarize(records)))
+    return path

@@ -1,0 +1,66 @@
+"""`companion sweep`: argument parsing, bad input exits 2, and one tiny
+end-to-end sweep on a one-worker local Dask cluster that a rerun leaves alone."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from companion.cli.main import main
+from companion.cli.sweep import parse_configs, parse_seeds
+from companion.core.errors import InvalidInput
+from companion.sweep.engine import run_sweep
+
+TINY = Path(__file__).with_name("tiny_family.yaml")
+
+
+def test_seeds_ranges_singles_and_lists():
+    assert parse_seeds("1-20") == list(range(1, 21))
+    assert parse_seeds("7") == [7]
+    assert parse_seeds("1-3, 7, 2") == [1, 2, 3, 7]
+
+
+@pytest.mark.parametrize("text", ["5-2", "a-b", "", "1-", "-3"])
+def test_bad_seeds_are_refused(text):
+    with pytest.raises(InvalidInput):
+        parse_seeds(text)
+
+
+def test_configs_known_names_only():
+    assert parse_configs("ours,classic,ours") == ["ours", "classic"]
+    with pytest.raises(InvalidInput):
+        parse_configs("ours,paper1")
+
+
+@pytest.mark.parametrize("argv", [
+    [str(TINY), "--seeds", "9-1"],
+    [str(TINY), "--configs", "nope"],
+    ["no_such_family.yaml"],
+])
+def test_bad_input_exits_2_and_names_the_problem(argv, tmp_path, capsys):
+    assert main(["sweep", *argv, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "companion sweep:" in err
+    assert not (tmp_path / "results.jsonl").exists()
+    if argv[0] == "no_such_family.yaml":
+        assert "no_such_family.yaml" in err
+
+
+def test_a_tiny_sweep_stores_every_flight_once(tmp_path):
+    # Given the tiny family, 2 seeds x ours/classic, a 30 s time limit
+    # When swept on a one-worker local cluster
+    first = run_sweep([TINY], [1, 2], ["ours", "classic"], tmp_path, workers=1, time_limit_s=30.0)
+    # Then four records land, one per triple, and a summary is written
+    records = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
+    assert (first.flown, first.skipped, first.failed) == (4, 0, 0)
+    assert sorted((r["seed"], r["config"]) for r in records) == [
+        (1, "classic"), (1, "ours"), (2, "classic"), (2, "ours")]
+    assert all(r["family"] == "tiny" and r["disturbances"] == 0 and r["flight_time_s"] > 0 for r in records)
+    assert "| tiny | ours | 2 |" in (tmp_path / "summary.md").read_text()
+    # When run again
+    second = run_sweep([TINY], [1, 2], ["ours", "classic"], tmp_path, workers=1, time_limit_s=30.0)
+    # Then nothing is flown and nothing added
+    assert (second.flown, second.skipped) == (0, 4)
+    assert len((tmp_path / "results.jsonl").read_text().splitlines()) == 4
