@@ -23,6 +23,7 @@ from typing import Any
 from distributed import Client, LocalCluster, as_completed
 from tqdm import tqdm
 
+from companion.core.errors import InvalidInput
 from companion.sweep.family import load_family
 from companion.sweep.flight import fly_one
 from companion.sweep.stats import write_summary
@@ -45,7 +46,12 @@ def run_sweep(family_paths: Sequence[str | Path], seeds: Iterable[int], configs:
     """Fly every (family, seed, config) not yet in `out_dir`/results.jsonl.
     `client`: an existing Dask client (tests); else `scheduler`, else a LocalCluster."""
     store = ResultStore(out_dir)
-    by_name = {load_family(p).name: str(Path(p)) for p in family_paths}
+    by_name: dict[str, str] = {}
+    for p in family_paths:
+        name = load_family(p).name
+        if by_name.setdefault(name, str(Path(p))) != str(Path(p)):
+            # results.jsonl keys flights by family name: two files of one name would mix.
+            raise InvalidInput("FAMILY.yaml", str(p), f"family name {name!r} is also {by_name[name]}'s")
     seeds = list(seeds)
     wanted: list[Triple] = [(name, s, c) for name in by_name for s in seeds for c in configs]
     todo = store.pending(wanted)

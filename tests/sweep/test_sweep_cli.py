@@ -64,3 +64,9 @@ def test_a_tiny_sweep_stores_every_flight_once(tmp_path):
     # Then nothing is flown and nothing added
     assert (second.flown, second.skipped) == (0, 4)
     assert len((tmp_path / "results.jsonl").read_text().splitlines()) == 4
+
+
+def test_two_family_files_of_one_name_are_refused(tmp_path):
+    twin = tmp_path / "twin.yaml"
+    twin.write_text(TINY.read_text())          # same `name: tiny`
+    assert main(["sweep", str(TINY), str(twin), "--out", str(tmp_path / "out")]) == 2
