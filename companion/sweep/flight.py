@@ -48,11 +48,25 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
             if "total" in plan.timings_ms:
                 plan_ms.append(plan.timings_ms["total"])
 
-    limit = family.time_limit_s if time_limit_s is None else min(time_limit_s, family.time_limit_s)
+    # The draw's own limit (it grows with the survey); `time_limit_s` only caps it.
+    limit = mapping["time_limit_s"] if time_limit_s is None else min(time_limit_s, mapping["time_limit_s"])
     result = fly(scenario, mapping["flavor"], loaded.config, classic=classic, time_limit_s=limit,
                  progress=collect, timing_clock=time.perf_counter)
     return flight_record(family.name, seed, config_name, result.report, plan_ms,
                          wall_s=time.perf_counter() - started)
+
+
+MISSION_COMPLETE_TEXT = "Companion: mission complete"     # companion.core.node's STATUSTEXT
+
+
+def mission_time_s(report: dict[str, Any]) -> float | None:
+    """Sim time at which the companion said the survey was flown (None if
+    never): a flight with final action `hold` keeps station until the time
+    limit, so the report's flight time alone says nothing about speed."""
+    for event in report["companion"]["events"]:
+        if str(event["text"]).startswith(MISSION_COMPLETE_TEXT):
+            return float(event["time_s"])
+    return None
 
 
 def flight_record(family: str, seed: int, config_name: str, report: dict[str, Any], plan_ms: list[float],
@@ -68,6 +82,7 @@ def flight_record(family: str, seed: int, config_name: str, report: dict[str, An
         "phase": report["companion"]["phase"],
         "sim_time_s": report["sim_time_s"],
         "flight_time_s": report["flight_time_s"],
+        "mission_time_s": mission_time_s(report),
         "path_length_m": report["path"]["distance_flown_m"],
         "disturbances": report["disturbances"],
         "protocol_events": report["protocol_events"],

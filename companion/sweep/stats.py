@@ -52,6 +52,7 @@ class Summary:
     disturbed: Interval
     protocol_events_per_flight_hour: float
     median_flight_time_s: float
+    median_mission_time_s: float | None     # of the completed flights
 
 
 def summarize(records: Iterable[dict[str, Any]]) -> list[Summary]:
@@ -71,8 +72,14 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[Summary]:
             disturbances_per_flight=sum(r["disturbances"] for r in rs) / n,
             disturbed_flights=disturbed, disturbed=wilson(disturbed, n),
             protocol_events_per_flight_hour=events / hours if hours > 0 else 0.0,
-            median_flight_time_s=statistics.median(r["flight_time_s"] for r in rs)))
+            median_flight_time_s=statistics.median(r["flight_time_s"] for r in rs),
+            median_mission_time_s=_median_or_none(r.get("mission_time_s") for r in rs if r["completed"])))
     return rows
+
+
+def _median_or_none(values: Iterable[float | None]) -> float | None:
+    known = [v for v in values if v is not None]
+    return statistics.median(known) if known else None
 
 
 def _pct(i: Interval) -> str:
@@ -84,14 +91,16 @@ def summary_markdown(rows: list[Summary]) -> str:
         "# Sweep summary", "",
         "Intervals are Wilson 95 %. Protocol events per hour of flight time (sim).", "",
         "| family | config | flights | completed | completion 95 % | disturbances / flight "
-        "| flights disturbed | disturbed 95 % | protocol events / flight-h | median flight time (s) |",
-        "|---|---|---:|---:|---|---:|---:|---|---:|---:|",
+        "| flights disturbed | disturbed 95 % | protocol events / flight-h | median flight time (s) "
+        "| median time to complete (s) |",
+        "|---|---|---:|---:|---|---:|---:|---|---:|---:|---:|",
     ]
     for s in rows:
         lines.append(
             f"| {s.family} | {s.config} | {s.flights} | {s.completed} | {_pct(s.completion)} "
             f"| {s.disturbances_per_flight:.3f} | {s.disturbed_flights} | {_pct(s.disturbed)} "
-            f"| {s.protocol_events_per_flight_hour:.2f} | {s.median_flight_time_s:.1f} |")
+            f"| {s.protocol_events_per_flight_hour:.2f} | {s.median_flight_time_s:.1f} "
+            f"| {'-' if s.median_mission_time_s is None else f'{s.median_mission_time_s:.1f}'} |")
     return "\n".join(lines) + "\n"
 
 

@@ -32,7 +32,8 @@ def test_k_outside_zero_to_n_is_refused():
 
 def _record(config, completed, disturbances, protocol_events, flight_time_s):
     return {"family": "f", "seed": 0, "config": config, "completed": completed, "disturbances": disturbances,
-            "protocol_events": protocol_events, "flight_time_s": flight_time_s}
+            "protocol_events": protocol_events, "flight_time_s": flight_time_s,
+            "mission_time_s": flight_time_s / 2 if completed else None}
 
 
 def test_summary_per_family_and_config():
@@ -47,6 +48,7 @@ def test_summary_per_family_and_config():
     assert ours.disturbances_per_flight == 1.0
     assert ours.protocol_events_per_flight_hour == pytest.approx(6.0)
     assert ours.median_flight_time_s == 900.0
+    assert ours.median_mission_time_s == 300.0          # only the completed flight's time to complete
     assert ours.completion == wilson(1, 2)
     assert rows["classic"].disturbed == wilson(0, 1)
     assert "| f | ours | 2 | 1 |" in summary_markdown(list(rows.values()))
