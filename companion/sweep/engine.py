@@ -83,6 +83,9 @@ class _client:
     def __enter__(self) -> Client:
         if self.given is not None:
             return self.given
+        # dask configures its own handlers at INFO; the in-process scheduler and nanny say only problems
+        # (`companion -v sweep` still lowers the root level, not these).
+        logging.getLogger("distributed").setLevel(logging.WARNING)
         if self.scheduler is not None:
             client = Client(self.scheduler)
         else:
