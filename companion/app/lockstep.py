@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from companion.configfiles.reader import load_species
 from companion.core.config import CompanionConfig
 from companion.core.node import Node, Phase
+from companion.core.species import SpeciesTable
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.driver import Driver, Port
 from companion.mavlink.recorder import TlogRecorder
@@ -72,15 +73,18 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         drop_telemetry: Callable[[float], bool] | None = None,
         param_overrides: dict[str, float] | None = None,
         progress: Callable[[World, Node], None] | None = None,
-        timing_clock: Callable[[], float] | None = None) -> LockstepResult:
+        timing_clock: Callable[[], float] | None = None,
+        species: SpeciesTable | None = None) -> LockstepResult:
     """Fly `scenario` with the companion until its mission is over (DONE and
     landed or holding, or STOPPED) or the time limit. `world_hook(world,
     node)` runs every companion tick, between receiving and ticking (tests
     use it to cut telemetry, switch modes, ...); `progress(world, node)`
     after it. `record_to` is a .tlog path for every packet in and out.
     `drop_telemetry(sim_time_s)` true: what the World sent is lost on the
-    way. `timing_clock` times every plan (Plan.timings_ms)."""
-    species = load_species(config.species_file if config else None)
+    way. `timing_clock` times every plan (Plan.timings_ms). `species`: the
+    table the caller already loaded with `config` (else read from its species_file)."""
+    if species is None:
+        species = load_species(config.species_file if config else None)
     world = World.from_scenario(scenario, flavor, species_table=species, epoch_s=EPOCH_S,
                                 param_overrides=param_overrides)
     world.add_endpoint("companion")

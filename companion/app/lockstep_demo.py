@@ -61,8 +61,9 @@ def fly_lockstep(args: argparse.Namespace, record: Path | None) -> int:
     if record is not None:
         record.parent.mkdir(parents=True, exist_ok=True)
     with _errors_only_unless(getattr(args, "verbose", 0)):
-        result = fly(scenario, args.flavor, config, classic=args.classic, time_limit_s=args.time_limit,
-                     record_to=record, progress=progress, timing_clock=time.perf_counter)
+        result = fly(scenario, args.flavor, config, species=species, classic=args.classic,
+                     time_limit_s=args.time_limit, record_to=record, progress=progress,
+                     timing_clock=time.perf_counter)
     replay = {}
     if record is not None:
         replay = _replay_files(args, record, scenario, config)

@@ -50,8 +50,8 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
 
     # The draw's own limit (it grows with the survey); `time_limit_s` only caps it.
     limit = mapping["time_limit_s"] if time_limit_s is None else min(time_limit_s, mapping["time_limit_s"])
-    result = fly(scenario, mapping["flavor"], loaded.config, classic=classic, time_limit_s=limit,
-                 progress=collect, timing_clock=time.perf_counter)
+    result = fly(scenario, mapping["flavor"], loaded.config, species=loaded.species, classic=classic,
+                 time_limit_s=limit, progress=collect, timing_clock=time.perf_counter)
     return flight_record(family.name, seed, config_name, result.report, plan_ms,
                          wall_s=time.perf_counter() - started)
 
