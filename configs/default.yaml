@@ -47,6 +47,8 @@ planner:
   mode: octile                  # octile (optimal) | paper (diagonal 1.4, Manhattan heuristic, as the paper)
   horizon_s: 20.0               # animals are predicted this far ahead; their swept region is blocked
   max_horizon_s: 300.0          # a walking animal is swept as long as the drone needs to cross its caution ring
+  escape_commit_s: 30.0         # an escape and this long after it: walking animals swept for all of max_horizon_s ...
+  escape_margin_m: 20.0         # ... and the drone kept this much farther out than the zones (no escape/wait flips)
   margin_m: 5.0                 # added to every keep-out
   sigma_scale: 2.0              # keep-out grows by this many position sigmas (sigma grows with track age)
   max_decel_m_s2: 2.0           # stopping distance v^2 / (2 a) at cruise speed is added to every keep-out
@@ -87,6 +89,8 @@ safety:
   telemetry_timeout_s: 0.5      # no LOCAL_POSITION_NED for longer: stop path setpoints, hold
   climb_descent_standoff_m: 100.0   # climbs and descents only this far from every animal
   plan_timeout_s: 1.0           # a plan older than this is not followed: hold
+  keepout_emergency_s: 15.0     # an animal would reach its keep-out this soon although the drone backs
+                                # away at the caution ring's speed: leave at cruise (counted apart)
 
 stream:
   setpoint_rate_hz: 20.0        # sent whether or not a replan happened; never below 5
@@ -103,6 +107,8 @@ tracks:
   sigma_growth_m_s: 0.5         # how fast uncertainty grows with age (at least the reported velocity sigma)
   replan_move_m: 5.0            # material change: a track off its predicted position by this much ...
   replan_velocity_m_s: 1.0      # ... or its velocity changed by this much (also: new or lost tracks)
+  velocity_smoothing_s: 4.0     # a track's velocity: reports averaged over about this long (0: the last report) ...
+  velocity_reset_sigmas: 3.5    # ... restarted from a report this many sigmas off the average (a charge, a turn)
 
 # The survey of the demo scenario (configs/scenarios/default.yaml): a 700 m
 # east-west line at 40 m across an elephant herd's path, then home and land.

@@ -74,7 +74,7 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         param_overrides: dict[str, float] | None = None,
         progress: Callable[[World, Node], None] | None = None,
         timing_clock: Callable[[], float] | None = None,
-        species: SpeciesTable | None = None) -> LockstepResult:
+        species: SpeciesTable | None = None, hold_after_complete_s: float | None = None) -> LockstepResult:
     """Fly `scenario` with the companion until its mission is over (DONE and
     landed or holding, or STOPPED) or the time limit. `world_hook(world,
     node)` runs every companion tick, between receiving and ticking (tests
@@ -82,7 +82,10 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     after it. `record_to` is a .tlog path for every packet in and out.
     `drop_telemetry(sim_time_s)` true: what the World sent is lost on the
     way. `timing_clock` times every plan (Plan.timings_ms). `species`: the
-    table the caller already loaded with `config` (else read from its species_file)."""
+    table the caller already loaded with `config` (else read from its species_file).
+    `hold_after_complete_s`: a `hold` final action keeps station this long
+    after the survey, not until the time limit (sweeps: the flight's record
+    is about the survey, and hours of station keeping would dilute its rates)."""
     if species is None:
         species = load_species(config.species_file if config else None)
     world = World.from_scenario(scenario, flavor, species_table=species, epoch_s=EPOCH_S,
@@ -102,6 +105,8 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         nonlocal settle_until
         if node.phase in (Phase.DONE, Phase.STOPPED) and settle_until == math.inf:
             settle_until = world.now + 60.0      # let a landing finish, then stop
+        if node.phase is Phase.HOLDING and hold_after_complete_s is not None and settle_until == math.inf:
+            settle_until = world.now + hold_after_complete_s
         # `hold` keeps station (and keeps escaping animals) until the time limit.
         return (world.now >= settle_until or (settle_until < math.inf and _settled(world))
                 or world.now >= limit)
@@ -151,8 +156,11 @@ def flight_report(world: World, node: Node) -> dict:
         "waypoints_reached": node.mission.index if node.mission else 0,
         "waypoints_total": len(node.mission.goals) if node.mission else 0,
         "plans": node.navigator.plans_made,
+        "decision_changes": node.navigator.decision_changes,
         "counters": dict(node.counters),
         "track_rejections": node.tracks.rejections,
         "events": [{"time_s": round(t - EPOCH_S, 3), "text": text} for t, text in node.events],
+        "keepout_emergencies": [[round(a - EPOCH_S, 3), round(b - EPOCH_S, 3)]
+                                for a, b in node.navigator.emergency.episodes],
     }
     return report

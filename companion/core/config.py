@@ -44,6 +44,9 @@ from typing import Any, Literal
 
 from companion.core.dataclass_mapping import build_dataclass
 from companion.core.errors import InvalidInput
+from companion.core.value_checks import component_id as _component_id
+from companion.core.value_checks import non_negative as _non_negative
+from companion.core.value_checks import positive as _positive
 
 # MAVLink component ids (common.xml MAV_COMPONENT): MAV_COMP_ID_AUTOPILOT1 = 1,
 # MAV_COMP_ID_CAMERA = 100, MAV_COMP_ID_ONBOARD_COMPUTER = 191,
@@ -56,21 +59,6 @@ MAV_COMP_ID_ONBOARD_COMPUTER2 = 192
 MAV_COMP_ID_OBSTACLE_AVOIDANCE = 196
 
 MIN_SETPOINT_RATE_HZ = 5.0   # PX4 leaves OFFBOARD below 2 Hz; keep a wide margin
-
-
-def _positive(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise InvalidInput(name, value, "must be a finite number > 0")
-
-
-def _non_negative(name: str, value: float) -> None:
-    if not (math.isfinite(value) and value >= 0):
-        raise InvalidInput(name, value, "must be a finite number >= 0")
-
-
-def _component_id(name: str, value: int) -> None:
-    if not 1 <= value <= 255:
-        raise InvalidInput(name, value, "must be a MAVLink component id in 1..255")
 
 
 @dataclass(frozen=True)
@@ -166,6 +154,8 @@ class PlannerConfig:
     mode: Literal["octile", "paper"] = "octile"
     horizon_s: float = 20.0
     max_horizon_s: float = 300.0
+    escape_commit_s: float = 30.0     # after an escape, walking animals stay swept for all of max_horizon_s ...
+    escape_margin_m: float = 20.0     # ... and the grid keeps this much more than the zones (hysteresis)
     margin_m: float = 5.0
     sigma_scale: float = 2.0
     max_decel_m_s2: float = 2.0
@@ -182,8 +172,8 @@ class PlannerConfig:
         _non_negative("window_margin_m", self.window_margin_m)
         if self.max_window_cells < 8:
             raise InvalidInput("max_window_cells", self.max_window_cells, "must be >= 8")
-        for name in ("horizon_s", "max_horizon_s", "margin_m", "sigma_scale", "group_link_m", "cost_band_m",
-                     "cost_band_weight"):
+        for name in ("horizon_s", "max_horizon_s", "escape_commit_s", "escape_margin_m", "margin_m",
+                     "sigma_scale", "group_link_m", "cost_band_m", "cost_band_weight"):
             _non_negative(name, getattr(self, name))
         _positive("max_decel_m_s2", self.max_decel_m_s2)
         _positive("replan_hz", self.replan_hz)
@@ -250,11 +240,14 @@ class SafetyConfig:
     telemetry_timeout_s: float = 0.5
     climb_descent_standoff_m: float = 100.0
     plan_timeout_s: float = 1.0
+    keepout_emergency_s: float = 15.0   # companion.core.emergency: an animal this close in time to
+                                        # its keep-out (drone backing away at ring speed) -> cruise
 
     def __post_init__(self) -> None:
         _positive("telemetry_timeout_s", self.telemetry_timeout_s)
         _non_negative("climb_descent_standoff_m", self.climb_descent_standoff_m)
         _positive("plan_timeout_s", self.plan_timeout_s)
+        _positive("keepout_emergency_s", self.keepout_emergency_s)
 
 
 @dataclass(frozen=True)
@@ -282,9 +275,13 @@ class TracksConfig:
     sigma_growth_m_s: float = 0.5
     replan_move_m: float = 5.0
     replan_velocity_m_s: float = 1.0
+    velocity_smoothing_s: float = 4.0   # reported velocities averaged over about this long (0: off) ...
+    velocity_reset_sigmas: float = 3.5  # ... unless a report differs by this many sigmas (a real change)
 
     def __post_init__(self) -> None:
         _positive("track_timeout_s", self.track_timeout_s)
+        _non_negative("velocity_smoothing_s", self.velocity_smoothing_s)
+        _positive("velocity_reset_sigmas", self.velocity_reset_sigmas)
         _positive("max_speed_m_s", self.max_speed_m_s)
         for name, speed in self.species_max_speed_m_s.items():
             _positive(f"species_max_speed_m_s.{name}", speed)

@@ -134,9 +134,11 @@ class Guidance:
     # --- following ---------------------------------------------------------------
 
     def follow(self, plan: Plan, vehicle: VehicleState, now: float,
-               zones: Sequence[AnimalZone] | None = None) -> GuidanceOutput:
+               zones: Sequence[AnimalZone] | None = None, *, ring_caps: bool = True) -> GuidanceOutput:
         """The setpoint that follows `plan` from `vehicle`; `zones` default
-        to the plan's own."""
+        to the plan's own. `ring_caps=False` (a keep-out at stake,
+        companion.core.emergency) lifts the caution rings' speed caps; the
+        keep-out braking and the altitude rules stay."""
         _check_vehicle(vehicle)
         cfg = self.config
         zones = plan.zones if zones is None else zones
@@ -158,8 +160,8 @@ class Guidance:
         direction = direction / norm if norm > 1e-9 else np.zeros(2)
 
         near = _zone_limits(zones, vehicle, direction, now, speed, why, cfg,
-                            self.ring_buffer_m, self.sigma_scale)
-        speed, why, in_caution_ring, ring_cap = self._remember_ring(near, now)
+                            self.ring_buffer_m, self.sigma_scale, ring_caps)
+        speed, why, in_caution_ring, ring_cap = self._remember_ring(near, now, ring_caps)
         nearest = near.nearest_m
 
         if at_end and remaining <= self.acceptance_radius_m:
@@ -192,7 +194,7 @@ class Guidance:
             speed, why = brake, "path_end"
         return speed, why
 
-    def _remember_ring(self, near: _ZoneLimits, now: float) -> tuple[float, str, bool, float]:
+    def _remember_ring(self, near: _ZoneLimits, now: float, ring_caps: bool) -> tuple[float, str, bool, float]:
         """(speed, why, in_caution_ring, ring_cap) with the ring memory applied.
 
         A ring stays in force for ring_memory_s: a track the detector drops for a
@@ -201,6 +203,8 @@ class Guidance:
         in_caution_ring, ring_cap = near.in_caution_ring, near.ring_cap_m_s
         if in_caution_ring:
             self._ring = (now, near.inside_cap_m_s)
+        elif not ring_caps:
+            pass
         elif self._ring is not None and 0.0 <= now - self._ring[0] <= self.config.ring_memory_s:
             in_caution_ring = True
             ring_cap = min(ring_cap, self._ring[1])
@@ -323,10 +327,10 @@ class _ZoneLimits:
 
 def _zone_limits(zones: Sequence[AnimalZone], vehicle: VehicleState, direction: np.ndarray, now: float,
                  speed: float, why: str, cfg: GuidanceConfig, ring_buffer_m: float,
-                 sigma_scale: float) -> _ZoneLimits:
+                 sigma_scale: float, ring_caps: bool = True) -> _ZoneLimits:
     """Cut `speed` for every zone: the braking curve to its caution ring's
-    approach speed, and the closing-speed limit toward its keep-out along
-    `direction` (a unit vector, or zero)."""
+    approach speed (unless `ring_caps` is off), and the closing-speed limit
+    toward its keep-out along `direction` (a unit vector, or zero)."""
     nearest = math.inf
     in_caution_ring = False
     ring_cap = math.inf
@@ -342,7 +346,7 @@ def _zone_limits(zones: Sequence[AnimalZone], vehicle: VehicleState, direction: 
         approach = z.max_approach_speed_m_s * cfg.approach_speed_fraction
         if d < ring:
             inside_cap = min(inside_cap, approach)
-        cap = math.sqrt(approach ** 2 + 2.0 * cfg.max_accel_m_s2 * max(d - ring, 0.0))
+        cap = math.sqrt(approach ** 2 + 2.0 * cfg.max_accel_m_s2 * max(d - ring, 0.0)) if ring_caps else math.inf
         ring_cap = min(ring_cap, cap)
         if cap < speed:
             speed, why = cap, "caution_ring"

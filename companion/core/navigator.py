@@ -17,6 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from companion.core.config import CompanionConfig
+from companion.core.emergency import EmergencyLatch, FleeLimits, time_to_keepout_s
 from companion.core.errors import InvalidInput, PlannerCrashed, PlanningError
 from companion.core.guidance import Guidance, VehicleState
 from companion.core.messages import Setpoint
@@ -49,10 +50,15 @@ class Navigator:
         self.plan: Plan | None = None
         self.plan_error: PlanError | None = None     # the last attempt's failure, by class
         self.plans_made = 0
+        self.decision_changes = 0       # how often the safety reason changed (commitment, reports)
         self._last_attempt_s = -math.inf
         self._last_goal: Goal | None = None
+        self._escape_commit_until = -math.inf
         self._decision: SafetyDecision | None = None
         self._announced: dict[Reason, float] = {}     # when each reason was last told
+        self.emergency = EmergencyLatch(config.safety.keepout_emergency_s)
+        self._flee_limits = FleeLimits(config.guidance.approach_speed_fraction,
+                                       config.planner.sigma_scale, config.planner.margin_m)
 
     def replan_if_due(self, now: float, position: NedState | None, yaw_rad: float | None,
                       tracks: TrackTable, goal: Goal) -> bool:
@@ -68,12 +74,16 @@ class Navigator:
         """The setpoint for now from the current plan, as safety allows."""
         vehicle = None if position is None else VehicleState.from_local_position(position, yaw_rad)
         plan = self.plan
+        at_stake = self._keepout_at_stake(now, vehicle)
         decision = decide(SafetyInputs(
             now_s=now, telemetry_time_s=position_time_s if vehicle is not None else None,
             outside_geofence=vehicle is not None and self._outside_fence(vehicle),
             plan_time_s=plan.time_s if plan is not None else None, plan_error=self.plan_error,
             start_escaped=plan is not None and plan.start_escaped,
-            goal_substituted=plan is not None and plan.goal_substituted), self.config.safety)
+            goal_substituted=plan is not None and plan.goal_substituted,
+            keepout_at_stake=at_stake), self.config.safety)
+        if self._decision is not None and decision.reason is not self._decision.reason:
+            self.decision_changes += 1
         announce = should_announce(self._decision, decision) and self._quiet_long_enough(now, decision)
         self._decision = decision
         if announce:
@@ -83,6 +93,14 @@ class Navigator:
         return NavStep(setpoint, decision, announce, substituted)
 
     # ---- parts -----------------------------------------------------------
+    def _keepout_at_stake(self, now: float, vehicle: VehicleState | None) -> bool:
+        """The emergency latch (companion.core.emergency) over the plan's
+        zones; classic A* knows no keep-outs and has none."""
+        if vehicle is None or self.plan is None or self.config.planner.classic:
+            return self.emergency.update(now, math.inf)
+        return self.emergency.update(now, time_to_keepout_s(
+            self.plan.zones, vehicle.north_m, vehicle.east_m, now, self._flee_limits))
+
     def _quiet_long_enough(self, now: float, decision: SafetyDecision) -> bool:
         """A decision that flickers (an animal right at the edge of its swept
         zone) is told once per ANNOUNCE_REPEAT_S, not at every replan."""
@@ -104,7 +122,8 @@ class Navigator:
         try:
             self.plan = self.planner.plan((vehicle.north_m, vehicle.east_m, vehicle.down_m),
                                           (goal.north_m, goal.east_m, goal.down_m),
-                                          tracks.predict(now), now=now)
+                                          tracks.predict(now), now=now,
+                                          full_horizon=now < self._escape_commit_until)
         except (PlanningError, InvalidInput) as exc:
             if self.plan_error is not type(exc):
                 log.warning("planning failed: %s", exc)
@@ -117,6 +136,11 @@ class Navigator:
             return False
         self.plan_error = None
         self.plans_made += 1
+        if self.plan.start_escaped:
+            # Commit to the escape: keep planning on the long sweeps it left,
+            # or a walking animal's short sweep, whose end a noisy velocity
+            # moves by tens of metres, flips follow <-> escape every replan.
+            self._escape_commit_until = now + self.config.planner.escape_commit_s
         tracks.mark_planned(now)
         return True
 
@@ -132,12 +156,11 @@ class Navigator:
                                                 0.0, 0.0, 0.0, last.yaw_rad))
         if decision.action.sends_path and self.plan is not None:
             # Classic A* (n = 0, the paper's baseline) knows obstacles, not
-            # alert distances: no approach protocol either. An escape is not
-            # an approach: capped at the approach speed, a drone cannot
-            # outrun an animal that walks at it.
-            escaping = decision.action is Action.ESCAPE
-            zones = () if self.config.planner.classic or escaping else None
-            return self.guidance.follow(self.plan, vehicle, now, zones).setpoint
+            # alert distances: no approach protocol either. Escapes keep the
+            # caution rings' speed caps; only a keep-out at stake (FLEE) lifts them.
+            zones = () if self.config.planner.classic else None
+            ring_caps = decision.action is not Action.FLEE
+            return self.guidance.follow(self.plan, vehicle, now, zones, ring_caps=ring_caps).setpoint
         return self.guidance.hold(vehicle, now)      # HOLD; RETURN_INSIDE (clamp moves it inside)
 
     def _outside_fence(self, vehicle: VehicleState) -> bool:

@@ -46,7 +46,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -123,9 +123,11 @@ class Planner:
 
     def plan(self, vehicle_ned: Sequence[float], goal_ned: Sequence[float],
              predicted_animals: Sequence[PredictedAnimal] = (),
-             static_zones: Sequence[StaticZone] = (), now: float = 0.0) -> Plan:
+             static_zones: Sequence[StaticZone] = (), now: float = 0.0, full_horizon: bool = False) -> Plan:
         """A path from the vehicle to the goal around every keep-out; see the
-        module docstring. `static_zones` add to the configured ones."""
+        module docstring. `static_zones` add to the configured ones.
+        `full_horizon`: sweep walking animals for all of max_horizon_s, as an
+        escape does (the navigator keeps it on for a while after one)."""
         tick = self.clock
         t0 = tick() if tick else 0.0
         vehicle = _point("vehicle_ned", vehicle_ned)
@@ -137,23 +139,22 @@ class Planner:
         flight_down = max(vehicle[2], goal[2])        # the lower altitude is the cautious one
         zones = animal_zones(predicted_animals, self.species, flight_down_m=flight_down,
                              group_link_m=cfg.group_link_m)
-        discs = () if cfg.classic else sweep(zones, self.sweep_params, now, vehicle[:2])
+        params = replace(self.sweep_params, full_horizon=True) if full_horizon else self.sweep_params
+        discs = () if cfg.classic else sweep(zones, params, now, vehicle[:2])
+        # After an escape the grid keeps escape_margin_m more than the zones,
+        # but only the zones make an escape: the drone settles that far out,
+        # and an edge wobbling by less does not flip it to escaping again.
+        margin = cfg.escape_margin_m if full_horizon else 0.0
+        grid_discs = tuple(replace(d, radius_m=d.radius_m + margin) for d in discs) if margin > 0 else discs
         t1 = tick() if tick else 0.0
 
         grid = self._window(vehicle, goal)
-        blocked = self._static_blocked(grid, (*cfg.static_zones, *static_zones))
-        cost = None
-        if cfg.classic:
-            _block_own_cells(grid, blocked, zones, now)
-        elif discs:
-            centers, radii = _disc_cells(grid, discs)
-            inflation.stamp(grid.shape, centers, radii, cfg.footprint, out=blocked)
-            if cfg.cost_band and cfg.cost_band_m > 0 and cfg.cost_band_weight > 0:
-                cost = inflation.cost_band(grid.shape, centers, radii,
-                                           cfg.cost_band_m / grid.cell_m, cfg.cost_band_weight)
+        blocked, cost = self._blocked(grid, (*cfg.static_zones, *static_zones), zones, grid_discs, now)
         t2 = tick() if tick else 0.0
 
         start = grid.world_to_cell(vehicle[0], vehicle[1])
+        if blocked[start] and discs and not full_horizon:
+            blocked = self._escape_blocked(grid, blocked, zones, now, vehicle)
         goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
         unreachable = False
@@ -170,6 +171,7 @@ class Planner:
             unreachable = True
         t3 = tick() if tick else 0.0
 
+        start_escaped = path.start_escaped and (grid_discs is discs or _inside_any(grid, discs, vehicle))
         corners = smoothing.prune(_smoothing_grid(blocked, cost, path.cells), path.cells)
         ne = grid.cells_to_world(corners)
         ne[0] = vehicle[:2]
@@ -190,15 +192,44 @@ class Planner:
         if tick:
             timings = {"predict": 1e3 * (t1 - t0), "inflate": 1e3 * (t2 - t1), "search": 1e3 * (t3 - t2),
                        "smooth": 1e3 * (t4 - t3), "total": 1e3 * (t4 - t0)}
-        if path.start_escaped or path.goal_substituted:
+        if start_escaped or path.goal_substituted:
             log.debug("plan at t=%.2f: start_escaped=%s goal_substituted=%s", now,
-                      path.start_escaped, path.goal_substituted)
+                      start_escaped, path.goal_substituted)
         return Plan(
             time_s=now, waypoints_ned=waypoints, cells=path.cells, grid=grid, blocked=blocked,
-            start_escaped=path.start_escaped, goal_substituted=path.goal_substituted,
+            start_escaped=start_escaped, goal_substituted=path.goal_substituted,
             goal_clipped=clipped, goal_ned=(float(end[0]), float(end[1]), float(goal[2])),
             requested_goal_ned=goal, length_m=_polyline_length(ne), expanded=path.expanded,
             zones=zones, discs=discs, timings_ms=timings, goal_unreachable=unreachable)
+
+    def _blocked(self, grid: GridSpec, static_zones: Sequence[StaticZone], zones: Sequence[AnimalZone],
+                 discs: Sequence[Disc], now: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """The blocked grid (fence, static zones, animals) and the optional cost band."""
+        cfg = self.config
+        blocked = self._static_blocked(grid, static_zones)
+        cost = None
+        if cfg.classic:
+            _block_own_cells(grid, blocked, zones, now)
+        elif discs:
+            centers, radii = _disc_cells(grid, discs)
+            inflation.stamp(grid.shape, centers, radii, cfg.footprint, out=blocked)
+            if cfg.cost_band and cfg.cost_band_m > 0 and cfg.cost_band_weight > 0:
+                cost = inflation.cost_band(grid.shape, centers, radii,
+                                           cfg.cost_band_m / grid.cell_m, cfg.cost_band_weight)
+        return blocked, cost
+
+    def _escape_blocked(self, grid: GridSpec, blocked: np.ndarray, zones: Sequence[AnimalZone],
+                        now: float, vehicle: tuple[float, float, float]) -> np.ndarray:
+        """The grid an escape is planned on: walking animals swept for all of
+        max_horizon_s. The nearest way out of a short sweep is often past its
+        end, along the animal's path and ahead of it (and a noisy velocity
+        moves that end by tens of metres between plans); out of the long one
+        it is to the side, where the animal passes by."""
+        if self.sweep_params.max_horizon_s <= self.sweep_params.horizon_s:
+            return blocked
+        long_discs = sweep(zones, replace(self.sweep_params, full_horizon=True), now, vehicle[:2])
+        centers, radii = _disc_cells(grid, long_discs)
+        return inflation.stamp(grid.shape, centers, radii, self.config.footprint, out=blocked.copy())
 
     # --- the grid --------------------------------------------------------------
 
@@ -275,6 +306,12 @@ def _disc_cells(grid: GridSpec, discs: Sequence[Disc]) -> tuple[np.ndarray, np.n
     # Centres far off the grid only matter for their on-grid part; clip to keep ints small.
     limit = 10 * max(grid.rows, grid.cols) + int(radii.max(initial=0))
     return np.column_stack((np.clip(rows, -limit, limit), np.clip(cols, -limit, limit))), radii
+
+
+def _inside_any(grid: GridSpec, discs: Sequence[Disc], vehicle: tuple[float, float, float]) -> bool:
+    """Is the vehicle inside any disc as the grid stamps it (radius + pad)?"""
+    pad = GEOMETRY_PAD_CELLS * grid.cell_m
+    return any(math.hypot(vehicle[0] - d.north_m, vehicle[1] - d.east_m) < d.radius_m + pad for d in discs)
 
 
 def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndarray) -> np.ndarray:

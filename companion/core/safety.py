@@ -41,13 +41,18 @@ which danger dominates):
                                                   or failed unexpectedly (PlannerCrashed)
  6    no_plan               HOLD                  no plan yet
  7    plan_stale            HOLD                  the last plan is older than plan_timeout_s
- 8    animal_approaching    ESCAPE                the start is inside a keep-out (an animal
+ 8    keepout_at_stake      FLEE                  an animal closes faster than the drone may
+                                                  back away inside its caution ring: the
+                                                  keep-out outranks the ring's speed rule;
+                                                  follow the plan at cruise speed
+                                                  (companion.core.emergency; counted apart)
+ 9    animal_approaching    ESCAPE                the start is inside a keep-out (an animal
                                                   came close): follow the plan's escape leg,
-                                                  the shortest way out
- 9    goal_in_zone          WAIT                  the goal is inside a keep-out: fly to the
+                                                  the shortest way out, at the ring's speed
+10    goal_in_zone          WAIT                  the goal is inside a keep-out: fly to the
                                                   nearest safe point, hold there, continue
                                                   when it clears (the next plans say so)
-10    nominal               FOLLOW                follow the plan
+11    nominal               FOLLOW                follow the plan
 ====  ====================  ====================  ===========================================
 
 Planning failures arrive as their classes (companion.core.errors) and map
@@ -89,6 +94,7 @@ class Action(str, enum.Enum):
     STOP_COMMANDING = "stop_commanding"   # send no setpoints or mode commands at all
     HOLD = "hold"                         # stream a position hold, not the path
     RETURN_INSIDE = "return_inside"       # stream a setpoint clamped into the geofence
+    FLEE = "flee"                         # follow the plan at cruise: a keep-out is at stake
     ESCAPE = "escape"                     # follow the plan: it leads out of the zone first
     WAIT = "wait"                         # follow the plan to the safe point and hold there
     FOLLOW = "follow"                     # follow the plan
@@ -96,7 +102,7 @@ class Action(str, enum.Enum):
     @property
     def sends_path(self) -> bool:
         """Does this action stream the plan's path setpoints?"""
-        return self in (Action.ESCAPE, Action.WAIT, Action.FOLLOW)
+        return self in (Action.FLEE, Action.ESCAPE, Action.WAIT, Action.FOLLOW)
 
     @property
     def sends_setpoints(self) -> bool:
@@ -116,6 +122,7 @@ class Reason(str, enum.Enum):
     PLAN_INVALID = "plan_invalid"
     NO_PLAN = "no_plan"
     PLAN_STALE = "plan_stale"
+    KEEPOUT_AT_STAKE = "keepout_at_stake"
     ANIMAL_APPROACHING = "animal_approaching"
     GOAL_IN_ZONE = "goal_in_zone"
     NOMINAL = "nominal"
@@ -148,6 +155,7 @@ TABLE: dict[Reason, tuple[Action, str, Severity]] = {
     Reason.PLAN_INVALID: (Action.HOLD, "Planner failed: holding", Severity.ERROR),
     Reason.NO_PLAN: (Action.HOLD, "Waiting for a plan: holding", Severity.NOTICE),
     Reason.PLAN_STALE: (Action.HOLD, "Plan out of date: holding", Severity.WARNING),
+    Reason.KEEPOUT_AT_STAKE: (Action.FLEE, "Keep-out at stake: leaving at speed", Severity.ALERT),
     Reason.ANIMAL_APPROACHING: (Action.ESCAPE, "Animal approaching: moving away", Severity.WARNING),
     Reason.GOAL_IN_ZONE: (Action.WAIT, "Goal in animal zone: waiting at safe point", Severity.NOTICE),
     Reason.NOMINAL: (Action.FOLLOW, "Path clear: following mission", Severity.INFO),
@@ -175,7 +183,7 @@ class SafetyInputs:
 
     `plan_error` is the class of the last planning failure (None: the last
     attempt succeeded); `plan_time_s` is when the plan in use was made; the
-    flags describe that plan."""
+    flags describe that plan; `keepout_at_stake` is the emergency latch's."""
     now_s: float
     telemetry_time_s: float | None = None
     outside_geofence: bool = False
@@ -183,6 +191,7 @@ class SafetyInputs:
     plan_error: PlanError | None = None
     start_escaped: bool = False
     goal_substituted: bool = False
+    keepout_at_stake: bool = False
 
 
 def decide(inputs: SafetyInputs, config: SafetyConfig | None = None) -> SafetyDecision:
@@ -218,6 +227,8 @@ def _reason(i: SafetyInputs, cfg: SafetyConfig) -> Reason:
         return Reason.NO_PLAN
     if i.now_s - i.plan_time_s > cfg.plan_timeout_s:
         return Reason.PLAN_STALE
+    if i.keepout_at_stake:
+        return Reason.KEEPOUT_AT_STAKE
     if i.start_escaped:
         return Reason.ANIMAL_APPROACHING
     if i.goal_substituted:

@@ -29,6 +29,16 @@ by reason (`rejections`), logged, and changes nothing:
 * ``stale``             older than track_timeout_s already
 * ``out_of_order``      older than the report the table already holds
 
+Velocity: the reports' velocities averaged exponentially over about
+`velocity_smoothing_s` (positions, carried forward by it, over a quarter of
+that), its sigma shrinking as reports add up — a detector's
+per-report velocity noise (0.6 m/s is common) would otherwise make a 1.5 m/s
+walker look still one report and 2.8 m/s the next, and flip its swept
+keep-out between seconds and minutes long. A report more than
+`velocity_reset_sigmas` off the average (in velocity or position) is a real
+change (a charge, a turn): the average restarts from it, so a charge is seen
+at its first report.
+
 Prediction is constant-velocity; the 1-sigma position uncertainty grows with
 the time since the observation at max(velocity sigma, sigma_growth_m_s) —
 research/wildlife-approach.md §6(b)8 ("add v_max × track age"), with v_max
@@ -55,6 +65,10 @@ REJECT_REASONS = ("non_finite", "unknown_frame", "bad_confidence", "bad_uncertai
 # The widest keep-out anyone asks for is a 500 m legal whale floor; an
 # override far beyond it is a broken detector, and would block the whole map.
 MAX_ALERT_RADIUS_M = 2000.0
+
+# Positions are averaged over this fraction of velocity_smoothing_s: less,
+# because the velocity carries the average forward between reports.
+POSITION_SMOOTHING_FRACTION = 0.25
 
 # A jump test allowance: detections of one animal scatter by a few sigma.
 _JUMP_SIGMAS = 3.0
@@ -113,6 +127,32 @@ class PredictedAnimal(NedState):
 class _Track:
     obs: AnimalObservation
     first_seen_s: float
+    position: tuple[float, float]       # smoothed (north, east) m at obs.time_s
+    velocity: tuple[float, float]       # smoothed (north, east) m/s
+    velocity_var: float                 # its per-axis variance (m/s)²
+
+
+def _smoothed(old: _Track | None, obs: AnimalObservation,
+              config: TracksConfig) -> tuple[tuple[float, float], tuple[float, float], float]:
+    """The track's position, velocity and velocity variance after `obs`
+    (module docstring): exponential averages, restarted on a real change."""
+    fresh = (obs.north_m, obs.east_m), (obs.v_north_m_s, obs.v_east_m_s), obs.velocity_sigma_m_s ** 2
+    if old is None or config.velocity_smoothing_s <= 0:
+        return fresh
+    dt = max(obs.time_s - old.obs.time_s, 0.0)
+    (vn, ve), var = old.velocity, old.velocity_var
+    dvn, dve = obs.v_north_m_s - vn, obs.v_east_m_s - ve
+    spread = math.sqrt(var + fresh[2])
+    pn, pe = old.position[0] + vn * dt, old.position[1] + ve * dt
+    dpn, dpe = obs.north_m - pn, obs.east_m - pe
+    position_spread = math.hypot(obs.position_sigma_m, old.obs.position_sigma_m) + spread * dt
+    if (spread == 0 or math.hypot(dvn, dve) > config.velocity_reset_sigmas * spread
+            or math.hypot(dpn, dpe) > config.velocity_reset_sigmas * position_spread):
+        return fresh
+    alpha = 1.0 - math.exp(-dt / config.velocity_smoothing_s)
+    beta = 1.0 - math.exp(-dt / (POSITION_SMOOTHING_FRACTION * config.velocity_smoothing_s))
+    return ((pn + beta * dpn, pe + beta * dpe), (vn + alpha * dvn, ve + alpha * dve),
+            (1 - alpha) ** 2 * var + alpha ** 2 * fresh[2])
 
 
 def _finite(*values: float | None) -> bool:
@@ -149,7 +189,8 @@ class TrackTable:
             jump = self._jump_reason(old.obs, obs)
             if jump is not None:
                 return self._reject("implausible_jump", jump, obs=obs)
-        self._tracks[key] = _Track(obs, old.first_seen_s if old else now)
+        position, velocity, variance = _smoothed(old, obs, self.config)
+        self._tracks[key] = _Track(obs, old.first_seen_s if old else now, position, velocity, variance)
         return Accepted(key, new=old is None)
 
     def expire(self, now: float) -> list[tuple[int, int]]:
@@ -167,10 +208,10 @@ class TrackTable:
         """Every live track (not yet timed out at `at_s`) extrapolated to `at_s`, sorted by key."""
         out = []
         for key in sorted(self._tracks):
-            obs = self._tracks[key].obs
-            if at_s - obs.time_s > self.config.track_timeout_s:
+            track = self._tracks[key]
+            if at_s - track.obs.time_s > self.config.track_timeout_s:
                 continue
-            out.append(self._predicted(key, obs).at(at_s))
+            out.append(self._predicted(key, track).at(at_s))
         return tuple(out)
 
     def __len__(self) -> int:
@@ -220,14 +261,17 @@ class TrackTable:
         """The plausible-speed cap for a species (config per species, else global)."""
         return self._caps.get(normalize_name(species), self.config.max_speed_m_s)
 
-    def _predicted(self, key: tuple[int, int], obs: AnimalObservation) -> PredictedAnimal:
+    def _predicted(self, key: tuple[int, int], track: _Track) -> PredictedAnimal:
+        obs = track.obs
         override = obs.alert_radius_override_m
+        # Uncertainty grows at the reported velocity sigma: the average is a
+        # better estimate of where the animal heads, not a promise it keeps.
         return PredictedAnimal(
-            obs.time_s, obs.north_m, obs.east_m, obs.down_m, obs.v_north_m_s, obs.v_east_m_s,
+            obs.time_s, *track.position, obs.down_m, *track.velocity,
             key=key, species=obs.species, confidence=float(obs.confidence), sigma_m=obs.position_sigma_m,
             sigma_growth_m_s=max(obs.velocity_sigma_m_s, self.config.sigma_growth_m_s), age_s=0.0,
             alert_radius_override_m=override if override else None,   # 0 = no override (wildlife.xml)
-            velocity_sigma_m_s=obs.velocity_sigma_m_s)
+            velocity_sigma_m_s=math.sqrt(track.velocity_var))
 
     def _check(self, obs: AnimalObservation, now: float) -> tuple[str, str] | None:
         cfg = self.config

@@ -51,12 +51,17 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
     # The draw's own limit (it grows with the survey); `time_limit_s` only caps it.
     limit = mapping["time_limit_s"] if time_limit_s is None else min(time_limit_s, mapping["time_limit_s"])
     result = fly(scenario, mapping["flavor"], loaded.config, species=loaded.species, classic=classic,
-                 time_limit_s=limit, progress=collect, timing_clock=time.perf_counter)
+                 time_limit_s=limit, progress=collect, timing_clock=time.perf_counter,
+                 hold_after_complete_s=HOLD_AFTER_COMPLETE_S)
+    braking_s = mapping["mission"]["cruise_speed_m_s"] / loaded.config.guidance.max_accel_m_s2
     return flight_record(family.name, seed, config_name, result.report, plan_ms,
-                         wall_s=time.perf_counter() - started)
+                         wall_s=time.perf_counter() - started, braking_s=braking_s)
 
 
 MISSION_COMPLETE_TEXT = "Companion: mission complete"     # companion.core.node's STATUSTEXT
+# A generated survey ends in `hold`: keep station this long after it (animals
+# still walk at a hovering drone), then end the flight.
+HOLD_AFTER_COMPLETE_S = 60.0
 
 
 def mission_time_s(report: dict[str, Any]) -> float | None:
@@ -69,11 +74,21 @@ def mission_time_s(report: dict[str, Any]) -> float | None:
     return None
 
 
+def in_emergency(event: dict[str, Any], episodes: list[list[float]], braking_s: float) -> bool:
+    """Did a protocol event start during a keep-out emergency
+    (companion.core.emergency) or while braking from it (`braking_s`)?"""
+    return any(a <= event["t_s"] <= b + braking_s for a, b in episodes)
+
+
 def flight_record(family: str, seed: int, config_name: str, report: dict[str, Any], plan_ms: list[float],
-                  wall_s: float) -> dict[str, Any]:
-    """The flat record of one flight from its lockstep report."""
+                  wall_s: float, braking_s: float = 0.0) -> dict[str, Any]:
+    """The flat record of one flight from its lockstep report. Protocol
+    events during a counted keep-out emergency are kept apart
+    (`protocol_emergency`) and also counted in `protocol_events`."""
     events = report["events"]
+    episodes = report["companion"].get("keepout_emergencies", [])
     by_kind = Counter(str(e["kind"]) for e in events["protocol"])
+    emergency = sum(1 for e in events["protocol"] if in_emergency(e, episodes, braking_s))
     margins = [a["margin_m"] for a in report["animals"] if a.get("margin_m") is not None]
     return {
         "family": family, "seed": seed, "config": config_name,
@@ -89,9 +104,12 @@ def flight_record(family: str, seed: int, config_name: str, report: dict[str, An
         "protocol_too_fast": by_kind.get("too_fast", 0),
         "protocol_descending": by_kind.get("descending", 0),
         "protocol_other": sum(n for k, n in by_kind.items() if k not in ("too_fast", "descending")),
+        "protocol_emergency": emergency,
+        "keepout_emergencies": len(episodes),
         "failsafes": report["failsafes"],
         "min_margin_m": min(margins) if margins else None,
         "plans": report["companion"]["plans"],
+        "decision_changes": report["companion"]["decision_changes"],
         "plan_p99_ms": round(float(np.percentile(plan_ms, 99)), 3) if plan_ms else None,
         "wall_s": round(wall_s, 3),
     }

@@ -85,8 +85,13 @@ def test_noisy_late_and_dropping_detector_still_disturbs_nobody(flavor):
     # When an animal walks at the hovering drone
     result = fly(dataclasses.replace(base, detector=harsh), flavor, time_limit_s=300)
 
-    # Then nobody is disturbed
+    # Then nobody is disturbed, the drone stepped aside early enough to need no emergency and
+    # kept the ring's speed, and it did not flip between escaping, waiting and following
     assert result.report["disturbances"] == 0, disturbed(result.report)
+    assert result.report["companion"]["keepout_emergencies"] == []
+    assert result.report["protocol_events"] == 0, result.report["events"]["protocol"]
+    minutes = result.report["sim_time_s"] / 60.0
+    assert result.report["companion"]["decision_changes"] / minutes <= 8.0
 
 
 @BOTH

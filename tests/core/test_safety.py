@@ -46,6 +46,7 @@ CASES = [
     ("planner crashed", healthy(plan_error=PlannerCrashed), Action.HOLD, Reason.PLAN_INVALID),
     ("no plan yet", healthy(plan_time_s=None), Action.HOLD, Reason.NO_PLAN),
     ("plan 1.5 s old", healthy(plan_time_s=NOW - 1.5), Action.HOLD, Reason.PLAN_STALE),
+    ("an animal gains on the drone", healthy(keepout_at_stake=True), Action.FLEE, Reason.KEEPOUT_AT_STAKE),
     ("animal walked up to the drone", healthy(start_escaped=True), Action.ESCAPE, Reason.ANIMAL_APPROACHING),
     ("goal inside a zone", healthy(goal_substituted=True), Action.WAIT, Reason.GOAL_IN_ZONE),
 ]
@@ -78,12 +79,13 @@ def test_timeouts_come_from_config():
 
 
 def test_priority_order_holds_for_every_combination_of_conditions():
-    """Enumerate all 2^6 combinations: the highest-ranked condition present wins."""
+    """Enumerate all 2^7 combinations: the highest-ranked condition present wins."""
     order = [
         ("telemetry_time_s", NOW - 5.0, Reason.TELEMETRY_STALE),
         ("outside_geofence", True, Reason.OUTSIDE_GEOFENCE),
         ("plan_error", NoPath, Reason.NO_PATH),
         ("plan_time_s", NOW - 5.0, Reason.PLAN_STALE),
+        ("keepout_at_stake", True, Reason.KEEPOUT_AT_STAKE),
         ("start_escaped", True, Reason.ANIMAL_APPROACHING),
         ("goal_substituted", True, Reason.GOAL_IN_ZONE),
     ]
@@ -94,7 +96,7 @@ def test_priority_order_holds_for_every_combination_of_conditions():
 
 
 def test_only_path_actions_stream_the_path_and_only_stop_commanding_goes_silent():
-    assert {a for a in Action if a.sends_path} == {Action.ESCAPE, Action.WAIT, Action.FOLLOW}
+    assert {a for a in Action if a.sends_path} == {Action.FLEE, Action.ESCAPE, Action.WAIT, Action.FOLLOW}
     assert {a for a in Action if not a.sends_setpoints} == {Action.STOP_COMMANDING}
     # Telemetry loss stops path setpoints but keeps a hold streaming.
     stale = decide(healthy(telemetry_time_s=None), CFG).action

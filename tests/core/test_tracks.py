@@ -289,3 +289,34 @@ class TestMaterialChange:
 
         # Then that is a material change
         assert table.material_change(1.0) == "track 1 moved 1.5 m"
+
+
+def test_a_noisy_walkers_velocity_is_averaged_and_its_sigma_shrinks():
+    # Given a detector reporting a 1.5 m/s walker with 0.6 m/s velocity noise at 3 Hz
+    import numpy as np
+    rng = np.random.default_rng(7)
+    table = TrackTable(TracksConfig(velocity_smoothing_s=4.0))
+    for k in range(60):
+        t = k / 3.0
+        vn, ve = -1.5 + rng.normal(0, 0.6), rng.normal(0, 0.6)
+        table.update(obs(t, north=300.0 - 1.5 * t, east=0.0, v_north_m_s=vn, v_east_m_s=ve,
+                         position_sigma_m=2.0, velocity_sigma_m_s=0.6), t)
+
+    # Then the track's velocity is within a few tenths of the truth, and says so
+    (a,) = table.predict(20.0)
+    assert math.hypot(a.v_north_m_s + 1.5, a.v_east_m_s) < 0.35
+    assert a.velocity_sigma_m_s < 0.25
+
+
+def test_a_charge_is_seen_at_its_first_report_not_averaged_away():
+    # Given an animal standing still, reported with 0.3 m/s velocity noise
+    table = TrackTable(TracksConfig(velocity_smoothing_s=4.0))
+    for k in range(10):
+        table.update(obs(k * 0.5, v_north_m_s=0.0, velocity_sigma_m_s=0.3), k * 0.5)
+
+    # When it charges at 6 m/s
+    table.update(obs(5.0, v_north_m_s=-6.0, velocity_sigma_m_s=0.3), 5.0)
+
+    # Then the track's velocity is the charge's, at once
+    (a,) = table.predict(5.0)
+    assert a.v_north_m_s == -6.0
