@@ -62,7 +62,12 @@ planner:
 
 guidance:
   cruise_speed_m_s: 5.0         # mission.cruise_speed_m_s, when set, overrides this
-  max_speed_m_s: 8.0            # no setpoint is ever faster (3-D)
+  # No setpoint is ever faster (3-D). 12 m/s is the autopilots' own default ceiling:
+  # PX4 MPC_XY_VEL_MAX = 12 m/s (PX4-Autopilot src/modules/mc_pos_control/
+  # multicopter_position_control_limits_params.c, "absolute maximum for all velocity
+  # controlled modes"); ArduPilot WPNAV_SPEED = 1000 cm/s (libraries/AC_WPNav/AC_WPNav.cpp,
+  # WPNAV_WP_SPEED_CMS, range 10..2000). A 10 m/s survey (mission.cruise_speed_m_s) fits under it.
+  max_speed_m_s: 12.0
   lookahead_m: 10.0             # the carrot: the feed-forward points at the path this far ahead
   lead_time_s: 0.1              # the position setpoint leads the vehicle by speed x this
   acceptance_radius_m: 2.0      # mission.acceptance_radius_m, when set, overrides this

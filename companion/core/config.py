@@ -216,7 +216,7 @@ class GeofenceConfig:
 class GuidanceConfig:
     """Plan + vehicle state -> setpoint (see companion.core.guidance)."""
     cruise_speed_m_s: float = 5.0
-    max_speed_m_s: float = 8.0
+    max_speed_m_s: float = 12.0       # PX4 MPC_XY_VEL_MAX's default (configs/default.yaml cites it)
     lookahead_m: float = 10.0
     lead_time_s: float = 0.1
     acceptance_radius_m: float = 2.0

@@ -281,6 +281,17 @@ class TestClamp:
         # Then it flies at the top speed
         assert speed3(sp) == pytest.approx(8.0)
 
+    def test_a_10_m_s_survey_is_commanded_at_10_m_s_on_an_open_straight_leg(self):
+        # Given the default guidance limits (max_speed_m_s 12, PX4's MPC_XY_VEL_MAX) and a 10 m/s cruise
+        g = Guidance(replace(GuidanceConfig(), geofence=FENCE), standoff_m=STANDOFF_M, cruise_speed_m_s=10.0)
+
+        # When the vehicle follows an open straight 500 m leg, far from its end
+        out = g.follow(plan([(0, 0, ALT), (0, 500, ALT)]), at(0, 20), 0.0)
+
+        # Then it is commanded along the leg at 10 m/s, limited by nothing but the cruise speed
+        assert (out.setpoint.v_north_m_s, out.setpoint.v_east_m_s) == pytest.approx((0.0, 10.0))
+        assert out.limited_by == "cruise"
+
     def test_hold_is_zero_velocity_at_the_vehicle_or_a_given_point_inside_the_fence(self):
         # When the vehicle holds
         g = guidance()

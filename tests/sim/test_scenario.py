@@ -189,6 +189,18 @@ def test_a_minimal_scenario_gets_defaults(species):
     assert s.vehicle.north_m == 0.0 and s.detector.rate_hz == 5.0 and len(s.animals) == 1
 
 
+def test_a_10_m_s_survey_is_accepted_under_the_default_12_m_s_ceiling(species):
+    # Given a scenario whose mission cruises at 10 m/s (PX4's MPC_XY_VEL_MAX default is 12)
+    s = scenario_from_mapping(with_(("mission",), {"cruise_speed_m_s": 10.0,
+                                                   "waypoints": [{"north_m": 0, "east_m": 500}]}),
+                              "fast.yaml", species)
+    # Then it loads with that cruise speed, and 13 m/s is still refused
+    assert s.mission.cruise_speed_m_s == 10.0
+    with pytest.raises(ConfigError) as err:
+        scenario_from_mapping(with_(("mission",), {"cruise_speed_m_s": 13.0}), "too_fast.yaml", species)
+    assert err.value.key == "mission.cruise_speed_m_s" and "12" in str(err.value)
+
+
 @pytest.mark.parametrize("path, value, key", [
     (("animal",), [], "animal"),
     (("origin", "lat"), 3, "origin.lat"),
