@@ -9,12 +9,19 @@ companion.sweep.generate draws ordinary SITL scenarios from.
     survey:   {leg_length_m: {min: 600, max: 900}, legs: {min: 2, max: 3},
                leg_spacing_m: {...}, altitude_m: {...}, cruise_speed_m_s: {...}}
     species:  {african_elephant: 2, giraffe: 1}        # name: weight
-    herds:    {count: {min: 1, max: 3}, size: {min: 1, max: 5}, spread_m: 15}
+    herds:    {count: {min: 1, max: 3}, size: {min: 1, max: 5}, spread_m: 15,
+               mix_within_herd: 0.0}   # P(a member's species is drawn on its own)
     motion:   {static: 1, waypoints: 2, random_walk: 1, charging: 0}   # weights
     speeds:   {walk_m_s: {...}, charge_m_s: {...}}
     placement: {offset_from_path_m: {...}, crossing_half_width_m: {...},
-                charge_start_m: {...}, random_walk_half_box_m: 60}
-    detector: {position_sigma_m: {...}, latency_s: {...}, dropout_probability: {...}}
+                charge_start_m: {...}, random_walk_half_box_m: 60,
+                random_walk_segment_s: 2,                # optional: how often a walker turns
+                along_leg_fraction: {min: 0, max: 1}}    # where along a leg a group starts
+    detector: {position_sigma_m: {...}, latency_s: {...}, dropout_probability: {...},
+               false_track_rate_hz: {...}}               # optional, default none
+    enclosure: {ring_radius_m: {...}, members: {...}, gap_members: {...},    # optional
+                leave_after_s: {...}, leave_m: {...}}
+    corridors: {step_s: 10, cell_m: 10, may_close_until_s: 0}              # optional
     wind:     {speed_m_s: {...}, gust_sigma_m_s: {...}}
     clearance_margin_m: 20
     max_redraws: 200
@@ -109,11 +116,14 @@ class Herds:
     size: IntRange
     spread_m: float = 15.0
     jitter_m: float = 1.0
+    mix_within_herd: float = 0.0     # each member: this probability its species is drawn on its own
 
     def __post_init__(self) -> None:
         for name in ("spread_m", "jitter_m"):
             if getattr(self, name) < 0:
                 raise InvalidInput(name, getattr(self, name), "must be >= 0")
+        if not 0 <= self.mix_within_herd <= 1:
+            raise InvalidInput("mix_within_herd", self.mix_within_herd, "must be in [0, 1]")
 
 
 @dataclass(frozen=True)
@@ -129,11 +139,14 @@ class Speeds:
 @dataclass(frozen=True)
 class Placement:
     """Where a group starts: beside a random point of a random leg, at a
-    perpendicular `offset_from_path_m` (either side; 0 = on the path)."""
+    perpendicular `offset_from_path_m` (either side; 0 = on the path), the
+    point at a uniform `along_leg_fraction` of the leg (0 = its start)."""
     offset_from_path_m: Range
     crossing_half_width_m: Range = Range(150.0, 300.0)
     charge_start_m: Range = Range(300.0, 500.0)
     random_walk_half_box_m: float = 60.0
+    along_leg_fraction: Range = Range(0.0, 1.0)
+    random_walk_segment_s: float | None = None     # a walker's heading changes this often (None: the model's 2 s)
 
     def __post_init__(self) -> None:
         _non_negative("offset_from_path_m", self.offset_from_path_m)
@@ -141,6 +154,11 @@ class Placement:
         _positive("charge_start_m", self.charge_start_m)
         if not self.random_walk_half_box_m > 0:
             raise InvalidInput("random_walk_half_box_m", self.random_walk_half_box_m, "must be > 0")
+        if self.random_walk_segment_s is not None and not self.random_walk_segment_s > 0:
+            raise InvalidInput("random_walk_segment_s", self.random_walk_segment_s, "must be > 0")
+        _non_negative("along_leg_fraction", self.along_leg_fraction)
+        if self.along_leg_fraction.max > 1:
+            raise InvalidInput("along_leg_fraction.max", self.along_leg_fraction.max, "must be <= 1")
 
 
 @dataclass(frozen=True)
@@ -149,9 +167,10 @@ class DetectorRanges:
     latency_s: Range
     dropout_probability: Range
     range_m: Range = Range(400.0, 400.0)
+    false_track_rate_hz: Range = Range(0.0, 0.0)     # sim.detector's phantom tracks (Poisson rate)
 
     def __post_init__(self) -> None:
-        for name in ("position_sigma_m", "latency_s", "dropout_probability"):
+        for name in ("position_sigma_m", "latency_s", "dropout_probability", "false_track_rate_hz"):
             _non_negative(name, getattr(self, name))
         _positive("range_m", self.range_m)
         if self.dropout_probability.max > 1:
@@ -167,6 +186,44 @@ class WindRanges:
     def __post_init__(self) -> None:
         _non_negative("speed_m_s", self.speed_m_s)
         _non_negative("gust_sigma_m_s", self.gust_sigma_m_s)
+
+
+@dataclass(frozen=True)
+class Enclosure:
+    """A ring of `members` animals (one species, drawn from `species`) at
+    `ring_radius_m` around one survey waypoint (not home); after
+    `leave_after_s`, `gap_members` adjacent ones walk `leave_m` straight out
+    (at the family's walk speed): a gap opens. The others stay put."""
+    ring_radius_m: Range
+    members: IntRange
+    gap_members: IntRange
+    leave_after_s: Range
+    leave_m: Range
+
+    def __post_init__(self) -> None:
+        for name in ("ring_radius_m", "leave_m"):
+            _positive(name, getattr(self, name))
+        _non_negative("leave_after_s", self.leave_after_s)
+        if self.gap_members.max >= self.members.min:
+            raise InvalidInput("gap_members.max", self.gap_members.max,
+                               f"must be below members.min ({self.members.min}): a ring keeps some members")
+
+
+@dataclass(frozen=True)
+class Corridors:
+    """Also require a keep-out-free path between consecutive mission points
+    (companion.sweep.corridors), checked every `step_s` on a `cell_m` grid;
+    before `may_close_until_s` a pair may be cut off (an enclosed waypoint)."""
+    step_s: float = 10.0
+    cell_m: float = 10.0
+    may_close_until_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("step_s", "cell_m"):
+            if not getattr(self, name) > 0:
+                raise InvalidInput(name, getattr(self, name), "must be > 0")
+        if self.may_close_until_s < 0:
+            raise InvalidInput("may_close_until_s", self.may_close_until_s, "must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -187,6 +244,8 @@ class Family:
     clearance_margin_m: float = 20.0
     survey_box_half_m: float = 950.0     # waypoints within this of home, north and east (the default geofence is +-1000 m)
     max_redraws: int = 200
+    enclosure: Enclosure | None = None
+    corridors: Corridors | None = None
     file: str = field(default="<family>", compare=False)
 
     def __post_init__(self) -> None:
@@ -198,6 +257,9 @@ class Family:
             raise InvalidInput("survey_box_half_m", self.survey_box_half_m, "must be > 0")
         if self.max_redraws < 0:
             raise InvalidInput("max_redraws", self.max_redraws, "must be >= 0")
+        if self.corridors is not None and not self.corridors.may_close_until_s < self.time_limit_s:
+            raise InvalidInput("corridors.may_close_until_s", self.corridors.may_close_until_s,
+                               f"must be below time_limit_s ({self.time_limit_s:g})")
         _check_weights("species", self.species)
         _check_weights("motion", self.motion)
         for model in self.motion:

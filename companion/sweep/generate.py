@@ -18,6 +18,15 @@ Two more conditions make a draw flyable at all: every waypoint lies within
 geofence, or the drone could never reach it), and the time limit is at least
 TIME_PER_SURVEY times the survey at cruise speed plus TAKEOFF_LANDING_S
 (`family.time_limit_s` is the floor).
+
+A family with a `corridors:` block adds the corridor rule
+(companion.sweep.corridors): a path clear of every keep-out (+ margin) links
+each consecutive pair of mission points (home first) at every check from
+`corridors.may_close_until_s` to the time limit. A family whose waypoint
+starts enclosed (`enclosure:`, a ring of animals, some of which walk away)
+sets `may_close_until_s` past the time its gap has opened: such a draw is
+solvable when the waypoint itself never lies near a keep-out (the rule
+above, at all times) and, from that time on, there is always a way in.
 """
 
 from __future__ import annotations
@@ -32,7 +41,8 @@ from companion.animals.schema import animals_from_mapping
 from companion.configfiles.reader import load_species
 from companion.core.errors import ConfigError
 from companion.core.species import SpeciesTable
-from companion.sweep.family import Family, IntRange, Range
+from companion.sweep.corridors import corridors_open
+from companion.sweep.family import Corridors, Family, IntRange, Range
 
 SAMPLE_STEP_S = 1.0
 TIME_PER_SURVEY = 3.0       # time limit >= this x the survey's length at cruise speed ...
@@ -67,7 +77,9 @@ def draw(family: Family, seed: int, species_table: SpeciesTable | None = None) -
     for attempt in range(family.max_redraws + 1):
         rng = np.random.default_rng([seed, attempt])
         scenario = _draw_once(family, seed, rng)
-        if inside_box(scenario, family.survey_box_half_m) and solvable(scenario, family.clearance_margin_m, table):
+        if inside_box(scenario, family.survey_box_half_m) and solvable(
+                scenario, family.clearance_margin_m, table,
+                corridors=family.corridors, half_m=family.survey_box_half_m):
             scenario["description"] = (f"family {family.name}, seed {seed}: {attempt} redraw(s)"
                                        f" for solvability. {family.description}").strip()
             return scenario
@@ -78,7 +90,7 @@ def draw(family: Family, seed: int, species_table: SpeciesTable | None = None) -
 def _draw_once(family: Family, seed: int, rng: np.random.Generator) -> dict[str, Any]:
     flavor = family.flavor if family.flavor != "both" else FLAVORS[int(rng.integers(2))]
     waypoints, altitude, speed = _survey(family, rng)
-    animals = _animals(family, rng, waypoints, speed)
+    animals = _animals(family, rng, waypoints, speed) + _ring(family, rng, waypoints)
     return {
         "name": f"{family.name}-{seed}",
         "flavor": flavor,
@@ -89,10 +101,7 @@ def _draw_once(family: Family, seed: int, rng: np.random.Generator) -> dict[str,
         "vehicle": {"north_m": 0.0, "east_m": 0.0, "down_m": 0.0,
                     "yaw_deg": _r(rng.uniform(0.0, 360.0))},
         "wind": _wind(family, rng),
-        "detector": {"range_m": _r(_uniform(rng, family.detector.range_m)),
-                     "position_sigma_m": _r(_uniform(rng, family.detector.position_sigma_m)),
-                     "latency_s": _r(_uniform(rng, family.detector.latency_s)),
-                     "dropout_probability": _r(_uniform(rng, family.detector.dropout_probability))},
+        "detector": _detector(family, rng),
         "animals": animals,
         "mission": {"takeoff_alt_m": altitude, "cruise_speed_m_s": speed, "acceptance_radius_m": 2.0,
                     "arm_and_takeoff": True, "final_action": "hold",
@@ -130,6 +139,16 @@ def _survey(family: Family, rng: np.random.Generator) -> tuple[list[tuple[float,
     return points, _r(_uniform(rng, s.altitude_m)), _r(_uniform(rng, s.cruise_speed_m_s))
 
 
+def _detector(family: Family, rng: np.random.Generator) -> dict[str, float]:
+    d = family.detector
+    out = {"range_m": _r(_uniform(rng, d.range_m)), "position_sigma_m": _r(_uniform(rng, d.position_sigma_m)),
+           "latency_s": _r(_uniform(rng, d.latency_s)),
+           "dropout_probability": _r(_uniform(rng, d.dropout_probability))}
+    if d.false_track_rate_hz.max > 0:       # only then: other families' draws stay as they were
+        out["false_track_rate_hz"] = _r(_uniform(rng, d.false_track_rate_hz))
+    return out
+
+
 def _wind(family: Family, rng: np.random.Generator) -> dict[str, float]:
     speed = _uniform(rng, family.wind.speed_m_s)
     direction = rng.uniform(0.0, 2 * math.pi)
@@ -141,6 +160,7 @@ def _wind(family: Family, rng: np.random.Generator) -> dict[str, float]:
 def _animals(family: Family, rng: np.random.Generator, waypoints: list[tuple[float, float]],
              cruise_m_s: float) -> list[dict[str, Any]]:
     out = []
+    mix = family.herds.mix_within_herd
     for g in range(_integer(rng, family.herds.count)):
         species = _choice(rng, dict(family.species))
         model = _choice(rng, dict(family.motion))
@@ -151,7 +171,9 @@ def _animals(family: Family, rng: np.random.Generator, waypoints: list[tuple[flo
                         "motion": motion})
             continue
         spread = family.herds.spread_m
-        members = [{"id": f"g{g}-{m}", "species": species,
+        # mix 0 draws nothing extra, so families without it draw as they always did
+        members = [{"id": f"g{g}-{m}",
+                    "species": _choice(rng, dict(family.species)) if mix > 0 and rng.uniform() < mix else species,
                     "offset_north_m": _r(rng.uniform(-spread, spread)),
                     "offset_east_m": _r(rng.uniform(-spread, spread))} for m in range(size)]
         out.append({"herd": f"g{g}", "north_m": centre[0], "east_m": centre[1], "motion": motion,
@@ -159,13 +181,14 @@ def _animals(family: Family, rng: np.random.Generator, waypoints: list[tuple[flo
     return out
 
 
-def _leg_point(rng: np.random.Generator, waypoints: list[tuple[float, float]]
+def _leg_point(rng: np.random.Generator, waypoints: list[tuple[float, float]], along: Range
                ) -> tuple[np.ndarray, np.ndarray, float]:
-    """A uniform point on a uniform leg: (point, unit normal, path distance from home)."""
+    """A point on a uniform leg at a uniform fraction in `along`: (point, unit
+    normal, path distance from home)."""
     legs = len(waypoints) // 2
     leg = int(rng.integers(legs))
     a, b = np.array(waypoints[2 * leg]), np.array(waypoints[2 * leg + 1])
-    frac = rng.uniform(0.0, 1.0)
+    frac = _uniform(rng, along)
     along = b - a
     length = float(np.hypot(*along))
     before = sum(math.dist(waypoints[i], waypoints[i + 1]) for i in range(2 * leg))
@@ -176,7 +199,7 @@ def _leg_point(rng: np.random.Generator, waypoints: list[tuple[float, float]]
 def _place(family: Family, rng: np.random.Generator, waypoints: list[tuple[float, float]],
            cruise_m_s: float, model: str) -> tuple[tuple[float, float], dict[str, Any]]:
     p = family.placement
-    point, normal, path_m = _leg_point(rng, waypoints)
+    point, normal, path_m = _leg_point(rng, waypoints, p.along_leg_fraction)
     side = 1.0 if rng.integers(2) else -1.0
     beside = point + side * _uniform(rng, p.offset_from_path_m) * normal
     walk = _r(_uniform(rng, family.speeds.walk_m_s))
@@ -184,10 +207,12 @@ def _place(family: Family, rng: np.random.Generator, waypoints: list[tuple[float
         return (_r(beside[0]), _r(beside[1])), {"model": "static"}
     if model == "random_walk":
         h = p.random_walk_half_box_m
-        return (_r(beside[0]), _r(beside[1])), {
-            "model": "random_walk", "speed_m_s": walk,
-            "bounds": {"north_min_m": _r(beside[0] - h), "north_max_m": _r(beside[0] + h),
-                       "east_min_m": _r(beside[1] - h), "east_max_m": _r(beside[1] + h)}}
+        walker = {"model": "random_walk", "speed_m_s": walk,
+                  "bounds": {"north_min_m": _r(beside[0] - h), "north_max_m": _r(beside[0] + h),
+                             "east_min_m": _r(beside[1] - h), "east_max_m": _r(beside[1] + h)}}
+        if p.random_walk_segment_s is not None:
+            walker["segment_s"] = p.random_walk_segment_s
+        return (_r(beside[0]), _r(beside[1])), walker
     if model == "waypoints":
         half = _uniform(rng, p.crossing_half_width_m)
         start, end = point + side * half * normal, point - side * half * normal
@@ -205,6 +230,30 @@ def _place(family: Family, rng: np.random.Generator, waypoints: list[tuple[float
         "start_time_s": start_time}
 
 
+def _ring(family: Family, rng: np.random.Generator, waypoints: list[tuple[float, float]]) -> list[dict[str, Any]]:
+    """family.enclosure's ring (ids `ring-K`) about a waypoint other than the first (home)."""
+    e = family.enclosure
+    if e is None:
+        return []
+    centre = np.array(waypoints[int(rng.integers(1, len(waypoints)))])
+    species = _choice(rng, dict(family.species))
+    count, radius = _integer(rng, e.members), _uniform(rng, e.ring_radius_m)
+    gap, first, phase = _integer(rng, e.gap_members), int(rng.integers(count)), rng.uniform(0.0, 2 * math.pi)
+    leave_after, leave_m = _r(_uniform(rng, e.leave_after_s)), _uniform(rng, e.leave_m)
+    walk = _r(_uniform(rng, family.speeds.walk_m_s))
+    out = []
+    for k in range(count):
+        unit = np.array([math.cos(phase + 2 * math.pi * k / count), math.sin(phase + 2 * math.pi * k / count)])
+        start, motion = centre + radius * unit, {"model": "static"}
+        if (k - first) % count < gap:     # the gap: walks straight out
+            end = centre + (radius + leave_m) * unit
+            motion = {"model": "waypoints", "waypoints": [[_r(end[0]), _r(end[1])]], "speed_m_s": walk,
+                      "start_time_s": leave_after}
+        out.append({"id": f"ring-{k}", "species": species, "north_m": _r(start[0]), "east_m": _r(start[1]),
+                    "motion": motion})
+    return out
+
+
 def true_paths(scenario: dict[str, Any], species_table: SpeciesTable) -> tuple[tuple[str, ...], np.ndarray]:
     """(species per animal, (T, N, 2) north/east every SAMPLE_STEP_S over the time limit)."""
     specs = animals_from_mapping(scenario.get("animals", []), "<draw>", species_table)
@@ -217,8 +266,10 @@ def true_paths(scenario: dict[str, Any], species_table: SpeciesTable) -> tuple[t
     return field.species, out
 
 
-def solvable(scenario: dict[str, Any], margin_m: float, species_table: SpeciesTable) -> bool:
-    """The module docstring's rule on one scenario mapping."""
+def solvable(scenario: dict[str, Any], margin_m: float, species_table: SpeciesTable, *,
+             corridors: Corridors | None = None, half_m: float = 950.0) -> bool:
+    """The module docstring's rule on one scenario mapping (the corridor
+    rule too when `corridors` is given, on the box of +-`half_m`)."""
     species, paths = true_paths(scenario, species_table)
     if not species:
         return True
@@ -233,4 +284,7 @@ def solvable(scenario: dict[str, Any], margin_m: float, species_table: SpeciesTa
         gap = np.hypot(paths[:, :, 0] - north, paths[:, :, 1] - east).min(axis=0)
         if np.any(gap <= needed):
             return False
-    return True
+    if corridors is None:
+        return True
+    keep_out = np.array([species_table.get(s).alert_radius_m for s in species]) + margin_m
+    return corridors_open(keep_clear, keep_out, paths, SAMPLE_STEP_S, half_m, corridors)

@@ -11,23 +11,35 @@ import pytest
 
 from companion.configfiles.reader import load_species, load_yaml
 from companion.core.errors import ConfigError
-from companion.sweep.family import families_dir, family_from_mapping, load_family
-from companion.sweep.generate import draw, true_paths
+from companion.sweep.corridors import corridors_open
+from companion.sweep.family import Corridors, families_dir, family_from_mapping, load_family
+from companion.sweep.generate import SAMPLE_STEP_S, draw, solvable, true_paths
 from sim.scenario import scenario_from_mapping
 
 SEEDS = range(20)
+NEW_SEEDS = range(3)     # the later families: fewer seeds keep the file fast (dense_walkers is ~0.5 s a draw)
+FIRST_THREE = {"crossing_herds", "slow_walkers", "charging"}
+NEW = {"dense_walkers", "mixed_groups", "enclosed_goal", "lossy_detectors", "windy", "fast_survey"}
 FAMILY_FILES = sorted(families_dir().glob("*.yaml"))
 TABLE = load_species()
 
 
+def _family(stem: str):
+    return load_family(families_dir() / f"{stem}.yaml", TABLE)
+
+
 @functools.cache
 def _draws(stem: str) -> list[dict]:
-    family = load_family(families_dir() / f"{stem}.yaml", TABLE)
-    return [draw(family, seed, TABLE) for seed in SEEDS]
+    family = _family(stem)
+    return [draw(family, seed, TABLE) for seed in (SEEDS if stem in FIRST_THREE else NEW_SEEDS)]
 
 
-def test_the_three_families_ship():
-    assert {p.stem for p in FAMILY_FILES} == {"crossing_herds", "slow_walkers", "charging"}
+def _points(mapping: dict) -> list[tuple[float, float]]:
+    return [(0.0, 0.0)] + [(w["north_m"], w["east_m"]) for w in mapping["mission"]["waypoints"]]
+
+
+def test_the_nine_families_ship():
+    assert {p.stem for p in FAMILY_FILES} == FIRST_THREE | NEW
 
 
 @pytest.mark.parametrize("stem", [p.stem for p in FAMILY_FILES])
@@ -41,9 +53,10 @@ def test_every_draw_loads_as_a_scenario(stem):
 @pytest.mark.parametrize("stem", [p.stem for p in FAMILY_FILES])
 def test_same_seed_same_mapping_and_different_seeds_differ(stem):
     family = load_family(families_dir() / f"{stem}.yaml", TABLE)
-    assert draw(family, 3, TABLE) == _draws(stem)[3]
+    last = len(_draws(stem)) - 1
+    assert draw(family, last, TABLE) == _draws(stem)[last]
     distinct = {repr(m) for m in _draws(stem)}
-    assert len(distinct) == len(SEEDS)
+    assert len(distinct) == len(_draws(stem))
 
 
 @pytest.mark.parametrize("stem", [p.stem for p in FAMILY_FILES])
@@ -52,8 +65,7 @@ def test_home_and_waypoints_stay_clear_of_every_true_path(stem):
     for mapping in _draws(stem):
         species, paths = true_paths(mapping, TABLE)
         rings = np.array([TABLE.get(s).caution_radius_m for s in species]) + family.clearance_margin_m
-        points = [(0.0, 0.0)] + [(w["north_m"], w["east_m"]) for w in mapping["mission"]["waypoints"]]
-        for north, east in points:
+        for north, east in _points(mapping):
             gap = np.hypot(paths[:, :, 0] - north, paths[:, :, 1] - east).min(axis=0)
             assert np.all(gap > rings), (mapping["name"], north, east)
 
@@ -96,6 +108,123 @@ def test_a_family_that_cannot_be_solved_names_its_file():
 ])
 def test_a_bad_family_file_names_file_and_key(edit, key):
     data = copy.deepcopy(load_yaml(families_dir() / "crossing_herds.yaml"))
+    edit(data)
+    with pytest.raises(ConfigError) as info:
+        family_from_mapping(data, "bad_family.yaml", TABLE)
+    assert info.value.file == "bad_family.yaml"
+    assert info.value.key == key
+
+
+# --- the later families: each stresses what its file says -------------------------
+
+@pytest.mark.parametrize("stem", sorted(NEW))
+def test_every_draw_of_a_new_family_passes_its_own_solvability_rule(stem):
+    family = _family(stem)
+    for mapping in _draws(stem):
+        assert solvable(mapping, family.clearance_margin_m, TABLE, corridors=family.corridors,
+                        half_m=family.survey_box_half_m), mapping["name"]
+
+
+def test_dense_walkers_are_many_slow_walkers_with_a_corridor_at_every_check():
+    family = _family("dense_walkers")
+    assert family.corridors is not None and family.corridors.may_close_until_s == 0
+    for mapping in _draws("dense_walkers"):
+        animals = mapping["animals"]
+        walkers = [a for a in animals if a["motion"]["model"] == "random_walk"]
+        # Then there are 20-60 animals, most of them walking slowly
+        assert 20 <= len(animals) <= 60 and len(walkers) > len(animals) / 2
+        assert all(a["motion"]["speed_m_s"] <= 0.6 and a["motion"]["segment_s"] == 6 for a in walkers)
+
+
+def test_mixed_groups_put_species_of_different_keep_outs_in_one_herd():
+    mixed = 0
+    for mapping in _draws("mixed_groups"):
+        for herd in (a for a in mapping["animals"] if "herd" in a):
+            radii = {TABLE.get(m["species"]).alert_radius_m for m in herd["members"]}
+            mixed += len(radii) > 1
+    assert mixed >= 1
+    # And a member count of its species is as likely as the herd's own draw says: without the mix, none
+    data = load_yaml(families_dir() / "mixed_groups.yaml")
+    data["herds"]["mix_within_herd"] = 0.0
+    plain = family_from_mapping(data, "plain.yaml", TABLE)
+    for seed in NEW_SEEDS:
+        for herd in (a for a in draw(plain, seed, TABLE)["animals"] if "herd" in a):
+            assert len({m["species"] for m in herd["members"]}) == 1
+
+
+def _ring(mapping: dict) -> list[dict]:
+    return [a for a in mapping["animals"] if str(a.get("id", "")).startswith("ring-")]
+
+
+def test_enclosed_goal_rings_a_waypoint_with_no_way_in_until_the_gap_opens():
+    family = _family("enclosed_goal")
+    for mapping in _draws("enclosed_goal"):
+        ring = _ring(mapping)
+        centre = np.mean([(a["north_m"], a["east_m"]) for a in ring], axis=0)
+        points = _points(mapping)
+        # Given a ring of 10-12 centred on a survey waypoint other than home, 2-3 of them leaving
+        assert 10 <= len(ring) <= 12 and min(np.hypot(*(np.array(points[2:]) - centre).T)) < 1.0
+        leaving = [a for a in ring if a["motion"]["model"] == "waypoints"]
+        assert 2 <= len(leaving) <= 3 and all(60 <= a["motion"]["start_time_s"] <= 240 for a in leaving)
+        # When the keep-outs are checked at the start, Then no path leads in
+        species, paths = true_paths(mapping, TABLE)
+        keep_out = np.array([TABLE.get(s).alert_radius_m for s in species]) + family.clearance_margin_m
+        assert not corridors_open(points, keep_out, paths[:1], SAMPLE_STEP_S, family.survey_box_half_m,
+                                  Corridors())
+        # And the strict rule ("a path at all times") would throw the draw away; the family's passes it
+        assert not solvable(mapping, family.clearance_margin_m, TABLE, corridors=Corridors(step_s=10.0),
+                            half_m=family.survey_box_half_m)
+        assert solvable(mapping, family.clearance_margin_m, TABLE, corridors=family.corridors,
+                        half_m=family.survey_box_half_m)
+
+
+def test_corridors_close_behind_a_wall_of_keep_outs_and_open_through_a_gap():
+    # Given two points 400 m apart and a line of keep-outs (radius 60 m) across the way, 100 m apart
+    points = [(-200.0, 0.0), (200.0, 0.0)]
+    wall = np.array([[[0.0, e] for e in np.arange(-450.0, 451.0, 100.0)]])
+    keep_out = np.full(wall.shape[1], 60.0)
+    # When the wall spans the box, Then no path; When one animal is taken out, Then a way through
+    assert not corridors_open(points, keep_out, wall, 1.0, 450.0, Corridors())
+    gap = np.delete(wall, 4, axis=1)
+    assert corridors_open(points, keep_out[:-1], gap, 1.0, 450.0, Corridors())
+
+
+def test_lossy_detectors_drop_lag_blur_and_invent_tracks():
+    for mapping in _draws("lossy_detectors"):
+        d = scenario_from_mapping(mapping, file="lossy_detectors.yaml", species_table=TABLE).detector
+        assert 0.3 <= d.dropout_probability <= 0.6 and 0.5 <= d.latency_s <= 1.5
+        assert 3.0 <= d.position_sigma_m <= 8.0 and 0.01 <= d.false_track_rate_hz <= 0.05
+
+
+def test_windy_blows_5_to_10_m_s_with_gusts_up_to_2():
+    for mapping in _draws("windy"):
+        w = mapping["wind"]
+        assert 5.0 - 0.01 <= np.hypot(w["north_m_s"], w["east_m_s"]) <= 10.0 + 0.01
+        assert 0.5 <= w["gust_sigma_m_s"] <= 2.0
+
+
+def test_fast_survey_cruises_8_to_10_m_s_and_the_companion_accepts_it():
+    for mapping in _draws("fast_survey"):
+        scenario = scenario_from_mapping(mapping, file="fast_survey.yaml", species_table=TABLE)
+        assert 8.0 <= scenario.mission.cruise_speed_m_s <= 10.0
+
+
+@pytest.mark.parametrize("stem, edit, key", [
+    ("mixed_groups", lambda d: d["herds"].update(mix_within_herd=1.5), "herds.mix_within_herd"),
+    ("dense_walkers", lambda d: d["placement"].update(along_leg_fraction={"min": 0.2, "max": 1.2}),
+     "placement.along_leg_fraction.max"),
+    ("dense_walkers", lambda d: d["placement"].update(random_walk_segment_s=0), "placement.random_walk_segment_s"),
+    ("dense_walkers", lambda d: d["corridors"].update(cell_m=0), "corridors.cell_m"),
+    ("enclosed_goal", lambda d: d["enclosure"].update(gap_members={"min": 2, "max": 10}),
+     "enclosure.gap_members.max"),
+    ("enclosed_goal", lambda d: d["enclosure"].update(leave_m={"min": 0, "max": 10}), "enclosure.leave_m.min"),
+    ("enclosed_goal", lambda d: d["corridors"].update(may_close_until_s=5000), "corridors.may_close_until_s"),
+    ("enclosed_goal", lambda d: d["enclosure"].update(ring=3), "enclosure.ring"),
+    ("lossy_detectors", lambda d: d["detector"].update(false_track_rate_hz={"min": -1, "max": 0}),
+     "detector.false_track_rate_hz.min"),
+])
+def test_a_bad_new_key_names_file_and_key(stem, edit, key):
+    data = copy.deepcopy(load_yaml(families_dir() / f"{stem}.yaml"))
     edit(data)
     with pytest.raises(ConfigError) as info:
         family_from_mapping(data, "bad_family.yaml", TABLE)
