@@ -143,7 +143,7 @@ def test_mixed_groups_put_species_of_different_keep_outs_in_one_herd():
             radii = {TABLE.get(m["species"]).alert_radius_m for m in herd["members"]}
             mixed += len(radii) > 1
     assert mixed >= 1
-    # And a member count of its species is as likely as the herd's own draw says: without the mix, none
+    # And with mix_within_herd 0 every herd is one species
     data = load_yaml(families_dir() / "mixed_groups.yaml")
     data["herds"]["mix_within_herd"] = 0.0
     plain = family_from_mapping(data, "plain.yaml", TABLE)
