@@ -53,6 +53,10 @@ class Summary:
     protocol_events_per_flight_hour: float
     median_flight_time_s: float
     median_mission_time_s: float | None     # of the completed flights
+    breaches_per_10_flight_hours: float = 0.0   # too_fast + descending outside keep-out emergencies
+    keepout_emergencies: int = 0
+    decision_changes_per_minute: float = 0.0
+    time_vs_classic: float | None = None    # median over seeds both completed of ours / classic mission time
 
 
 def summarize(records: Iterable[dict[str, Any]]) -> list[Summary]:
@@ -67,7 +71,15 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[Summary]:
         disturbed = sum(1 for r in rs if r["disturbances"] > 0)
         hours = sum(r["flight_time_s"] for r in rs) / 3600.0
         events = sum(r["protocol_events"] for r in rs)
+        breaches = sum(r.get("protocol_too_fast", 0) + r.get("protocol_descending", 0)
+                       - r.get("protocol_emergency", 0) for r in rs)
         rows.append(Summary(
+            breaches_per_10_flight_hours=10.0 * breaches / hours if hours > 0 else 0.0,
+            keepout_emergencies=sum(r.get("keepout_emergencies", 0) for r in rs),
+            decision_changes_per_minute=sum(r.get("decision_changes", 0) for r in rs) / (60.0 * hours)
+            if hours > 0 else 0.0,
+            time_vs_classic=_paired_time_ratio(rs, groups.get((family, "classic"), [])) if config != "classic"
+            else None,
             family=family, config=config, flights=n, completed=completed, completion=wilson(completed, n),
             disturbances_per_flight=sum(r["disturbances"] for r in rs) / n,
             disturbed_flights=disturbed, disturbed=wilson(disturbed, n),
@@ -77,9 +89,21 @@ def summarize(records: Iterable[dict[str, Any]]) -> list[Summary]:
     return rows
 
 
+def _paired_time_ratio(ours: list[dict[str, Any]], classic: list[dict[str, Any]]) -> float | None:
+    """Median of mission-time ratios over the seeds both configs completed."""
+    theirs = {r["seed"]: r.get("mission_time_s") for r in classic if r["completed"]}
+    ratios = [r["mission_time_s"] / theirs[r["seed"]] for r in ours
+              if r["completed"] and r.get("mission_time_s") and theirs.get(r["seed"])]
+    return statistics.median(ratios) if ratios else None
+
+
 def _median_or_none(values: Iterable[float | None]) -> float | None:
     known = [v for v in values if v is not None]
     return statistics.median(known) if known else None
+
+
+def _opt(value: float | None, fmt: str) -> str:
+    return "-" if value is None else format(value, fmt)
 
 
 def _pct(i: Interval) -> str:
@@ -89,18 +113,21 @@ def _pct(i: Interval) -> str:
 def summary_markdown(rows: list[Summary]) -> str:
     lines = [
         "# Sweep summary", "",
-        "Intervals are Wilson 95 %. Protocol events per hour of flight time (sim).", "",
+        "Intervals are Wilson 95 %. Protocol events per hour of flight time (sim), every animal in a "
+        "herd counted; breaches = too_fast + descending outside counted keep-out emergencies; "
+        "time vs classic = median over seeds both completed of the ratio of times to complete.", "",
         "| family | config | flights | completed | completion 95 % | disturbances / flight "
-        "| flights disturbed | disturbed 95 % | protocol events / flight-h | median flight time (s) "
-        "| median time to complete (s) |",
-        "|---|---|---:|---:|---|---:|---:|---|---:|---:|---:|",
+        "| flights disturbed | disturbed 95 % | protocol events / flight-h | breaches / 10 flight-h "
+        "| keep-out emergencies | decision changes / min | median time to complete (s) | time vs classic |",
+        "|---|---|---:|---:|---|---:|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     for s in rows:
         lines.append(
             f"| {s.family} | {s.config} | {s.flights} | {s.completed} | {_pct(s.completion)} "
             f"| {s.disturbances_per_flight:.3f} | {s.disturbed_flights} | {_pct(s.disturbed)} "
-            f"| {s.protocol_events_per_flight_hour:.2f} | {s.median_flight_time_s:.1f} "
-            f"| {'-' if s.median_mission_time_s is None else f'{s.median_mission_time_s:.1f}'} |")
+            f"| {s.protocol_events_per_flight_hour:.2f} | {s.breaches_per_10_flight_hours:.1f} "
+            f"| {s.keepout_emergencies} | {s.decision_changes_per_minute:.2f} "
+            f"| {_opt(s.median_mission_time_s, '.1f')} | {_opt(s.time_vs_classic, '.2f')} |")
     return "\n".join(lines) + "\n"
 
 

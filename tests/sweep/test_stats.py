@@ -52,3 +52,20 @@ def test_summary_per_family_and_config():
     assert ours.completion == wilson(1, 2)
     assert rows["classic"].disturbed == wilson(0, 1)
     assert "| f | ours | 2 | 1 |" in summary_markdown(list(rows.values()))
+
+
+def test_breaches_leave_out_keepout_emergencies_and_time_is_paired_with_classic():
+    # Given ours and classic on the same two seeds; ours broke the protocol twice, once in an emergency
+    ours = [dict(_record("ours", True, 0, 2, 1800.0), seed=1, protocol_too_fast=2, protocol_emergency=1,
+                 keepout_emergencies=1, decision_changes=30),
+            dict(_record("ours", True, 0, 0, 1800.0), seed=2)]
+    classic = [dict(_record("classic", True, 0, 0, 1200.0), seed=1),
+               dict(_record("classic", False, 0, 0, 1200.0), seed=2)]
+    # When summarised
+    rows = {r.config: r for r in summarize(ours + classic)}
+    # Then one breach in an hour of flight counts (10 per 10 flight-h), the emergency is counted apart
+    assert rows["ours"].breaches_per_10_flight_hours == pytest.approx(10.0)
+    assert rows["ours"].keepout_emergencies == 1
+    assert rows["ours"].decision_changes_per_minute == pytest.approx(0.5)
+    # And the time ratio uses only the seed both completed: 900 s / 600 s
+    assert rows["ours"].time_vs_classic == pytest.approx(1.5)
