@@ -9,6 +9,8 @@ companion.mavlink.tlog.
 The clock is injected: `record(time_s, packet)` takes the timestamp. The
 file is flushed (and fsync'ed) whenever a record comes >= 1 s after the last
 flush, and on `flush()` / `close()`, so a crash loses under a second.
+Opening a recorder truncates its file: a log holds one run, never the tail
+of an older run's (the demo's fixed out/demo.tlog, a rerun's --record F).
 A failing disk is logged and counted, never raised into the daemon.
 """
 
@@ -37,7 +39,7 @@ class TlogRecorder:
     def __init__(self, path: str | os.PathLike[str], *, fsync: bool = True) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "ab")
+        self._file = open(self.path, "wb")     # a fresh log: never appends to an older run's
         self._fsync = fsync
         self._last_flush_s: float | None = None
         self.records = 0

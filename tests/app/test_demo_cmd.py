@@ -135,8 +135,20 @@ def test_the_demo_records_beside_the_report_and_its_replay_command_regenerates_e
     assert match and match[1] == match[2] and int(match[1]) > 500
 
 
+def stale_recording(tlog: Path) -> None:
+    """An older run's packets already in `tlog` (setpoints the new run never sent)."""
+    from companion.core.messages import Setpoint
+    from companion.mavlink import codec as c
+    from companion.mavlink.recorder import TlogRecorder
+    sender = c.Codec(1, 191)
+    with TlogRecorder(tlog) as rec:
+        for k in range(50):
+            rec.record(1_700_000_000.0 + 0.05 * k, sender.encode(c.setpoint_to_message(Setpoint(k, 5.0, 0, -9), 1)))
+
+
 def test_a_short_recorded_ardupilot_flight_replays_identically_with_the_flown_config(tmp_path):
     tlog = tmp_path / "flights" / "short.tlog"
+    stale_recording(tlog)                     # a previous run's log at the same path is replaced, not extended
     code = main(["demo", "--lockstep", "--scenario", str(SHORT), "--flavor", "ardupilot", "--time-limit", "25",
                  "--record", str(tlog), "--report", str(tmp_path / "r.json"), "--png", str(tmp_path / "m.png")])
     assert code == 1                          # 25 s: still on the survey line

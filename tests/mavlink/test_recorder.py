@@ -142,3 +142,20 @@ def test_write_failure_is_counted_not_raised(tmp_path):
     # Then the failure is counted, not raised
     assert rec.errors == 1 and rec.records == 0
     rec._file.close()
+
+
+def test_recording_again_to_the_same_path_keeps_only_the_new_run(tmp_path):
+    # Given a log already holding a first run's packets
+    first, second = packets(3), packets(2)
+    with TlogRecorder(tmp_path / "demo.tlog") as rec:
+        for k, raw in enumerate(first):
+            rec.record(T0 + k, raw)
+
+    # When a second run records to the same path
+    with TlogRecorder(tmp_path / "demo.tlog") as rec:
+        for k, raw in enumerate(second):
+            rec.record(T0 + 100 + k, raw)
+
+    # Then the file holds the second run's packets only
+    expected = b"".join(struct.pack(">Q", int(round((T0 + 100 + k) * 1e6))) + raw for k, raw in enumerate(second))
+    assert (tmp_path / "demo.tlog").read_bytes() == expected
