@@ -93,7 +93,7 @@ def load_scenario(path: str | Path, species_table=None) -> Scenario:
     unless a companion.core.species.SpeciesTable is given)."""
     path = Path(path)
     table = species_table if species_table is not None else load_species()
-    return scenario_from_mapping(load_yaml(path), file=path.name, species_table=table,
+    return scenario_from_mapping(load_yaml(path), file=str(path), species_table=table,
                                  default_name=path.stem)
 
 

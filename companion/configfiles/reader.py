@@ -40,8 +40,9 @@ def load_yaml(path: str | Path) -> Any:
 
 def load_species(path: str | Path | None = None) -> SpeciesTable:
     """The species table in `path` (None: the repository's configs/species.yaml);
-    a bad row is a ConfigError naming this file's path and the row's key."""
-    path = Path(path) if path is not None else default_species_path()
+    a bad row is a ConfigError naming this file's full path (absolute, not
+    only its base name or the relative path typed) and the row's key."""
+    path = (Path(path).expanduser() if path is not None else default_species_path()).resolve()
     table = SpeciesTable.from_mapping(load_yaml(path), file=str(path))
     log.debug("loaded %d species rows from %s", len(table.names()), path)
     return table

@@ -135,7 +135,7 @@ def load_plan_scenario(path: str | Path, species: SpeciesTable | None = None) ->
         species, _ = species_named_by(data["species_file"], path)
     elif species is None and isinstance(data, Mapping) and data.get("animals"):
         species = load_species()
-    return parse_plan_scenario(data, path.name, species)
+    return parse_plan_scenario(data, str(path), species)
 
 
 def parse_plan_scenario(data: Any, file: str = "<scenario>", species: SpeciesTable | None = None) -> PlanScenario:

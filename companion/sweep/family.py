@@ -236,5 +236,5 @@ def family_from_mapping(data: Any, file: str = "<family>", species_table: Specie
 def load_family(path: str | Path, species_table: SpeciesTable | None = None) -> Family:
     """Read and validate a family file."""
     path = Path(path)
-    return family_from_mapping(load_yaml(path), file=path.name, species_table=species_table,
+    return family_from_mapping(load_yaml(path), file=str(path), species_table=species_table,
                                default_name=path.stem)

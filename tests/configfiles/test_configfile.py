@@ -27,3 +27,15 @@ def test_species_file_errors_name_the_file_and_key(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_species(f)
     assert (err.value.file, err.value.key) == (str(f), "species.koala.colour")
+
+
+def test_a_species_file_named_relative_to_the_working_directory_is_named_by_its_full_path(tmp_path, monkeypatch):
+    # Given a bad species table, named by a path relative to the working directory
+    (tmp_path / "tables").mkdir()
+    (tmp_path / "tables" / "sp.yaml").write_text("species:\n  koala:\n    alert_radius_m: -5\n")
+    monkeypatch.chdir(tmp_path)
+    # When it is loaded, Then the error names its full path, not the relative one typed
+    with pytest.raises(ConfigError) as err:
+        load_species("tables/sp.yaml")
+    assert err.value.file == str(tmp_path.resolve() / "tables" / "sp.yaml")
+    assert str(err.value).startswith(str(tmp_path.resolve() / "tables" / "sp.yaml") + ": species.koala")

@@ -1,6 +1,7 @@
 """Scenario files: the shipped scenarios load and are solvable; typos are named."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -217,7 +218,7 @@ def test_a_bad_scenario_file_is_refused_naming_the_file_key_and_why(tmp_path, sp
                                                                       "waypoints": [[0, 0]]})))
 
     # Then loading it fails, naming the file, the key and why
-    with pytest.raises(ConfigError, match=r"^typo\.yaml: animals\[0\]\.motion\.speed_m_s: must be >= 0"):
+    with pytest.raises(ConfigError, match=r"^" + re.escape(str(path)) + r": animals\[0\]\.motion\.speed_m_s: must be >= 0"):
         load_scenario(path, species)
 
     # And a file that is not YAML fails as invalid YAML
@@ -259,3 +260,16 @@ def test_flying_the_default_survey_straight_through_disturbs_the_elephants(defau
     disturbed = {e.species for e in judge.disturbances()}
     assert "african_elephant" in disturbed
     assert judge.protocol_events()                      # and far too fast in the rings
+
+
+def test_an_unknown_species_in_a_scenario_file_names_the_file_by_its_full_path(tmp_path, species):
+    # Given a scenario file in a folder, one of whose animals is of no known species
+    path = tmp_path / "site" / "s.yaml"
+    path.parent.mkdir()
+    path.write_text(yaml.safe_dump(with_(("animals", 0), {"id": "x-1", "species": "dodo",
+                                                          "north_m": 0, "east_m": 0})))
+    # When it is loaded, Then the error names the whole path (not only s.yaml) and the key
+    with pytest.raises(ConfigError) as err:
+        load_scenario(path, species)
+    assert err.value.file == str(path) and err.value.key == "animals[0].species"
+    assert str(err.value).startswith(f"{path}: animals[0].species: unknown species 'dodo'")

@@ -168,7 +168,7 @@ def test_bad_top_level_names_the_key(data, key):
     assert error_of(data).key == key
 
 
-def test_load_reports_the_file_name(tmp_path):
+def test_load_reports_the_file_by_its_full_path(tmp_path):
     # Given a scenario file with a misspelt animal key
     f = tmp_path / "paper_14x10.yaml"
     f.write_text("grid: {rows: 5, cols: 5}\nstart: [0, 0]\ngoal: [4, 4]\n"
@@ -176,10 +176,10 @@ def test_load_reports_the_file_name(tmp_path):
                  "  - {specis: koala, at: [1, 1]}\n")
 
     # When it is loaded
-    # Then the error starts with the file's name and the key
+    # Then the error starts with the file's full path (not only its base name) and the key
     with pytest.raises(ConfigError) as err:
         load_plan_scenario(f)
-    assert str(err.value).startswith("paper_14x10.yaml: animals[2].specis: unknown key 'specis'")
+    assert str(err.value).startswith(f"{f}: animals[2].specis: unknown key 'specis'")
 
 
 # --- solving ------------------------------------------------------------------------

@@ -8,6 +8,7 @@ import functools
 
 import numpy as np
 import pytest
+import yaml
 
 from companion.configfiles.reader import load_species, load_yaml
 from companion.core.errors import ConfigError
@@ -101,3 +102,16 @@ def test_a_bad_family_file_names_file_and_key(edit, key):
         family_from_mapping(data, "bad_family.yaml", TABLE)
     assert info.value.file == "bad_family.yaml"
     assert info.value.key == key
+
+
+def test_a_bad_family_file_on_disk_is_named_by_its_full_path(tmp_path):
+    # Given a family file whose species table names a species nobody knows
+    data = copy.deepcopy(load_yaml(families_dir() / "crossing_herds.yaml"))
+    data["species"].update(dodo=1)
+    path = tmp_path / "families" / "bad.yaml"
+    path.parent.mkdir()
+    path.write_text(yaml.safe_dump(data))
+    # When it is loaded, Then the error names the whole path and the key
+    with pytest.raises(ConfigError) as info:
+        load_family(path, TABLE)
+    assert info.value.file == str(path) and info.value.key == "species.dodo"
