@@ -2,7 +2,14 @@
 #
 #   companion run --config configs/default.yaml --mavlink udpin:0.0.0.0:14540
 #
-# Every key is optional: an empty file gives exactly these defaults. A key
+# Every key is optional: a key left out takes the code's default, which is the
+# value shown here except in the mission section and tracks.species_max_speed_m_s
+# (the demo's values; the code's mission defaults: no waypoints, hold, wait for
+# the pilot). An empty file is therefore a config with no mission: it loads
+# (companion replay / plan read its tables), but `companion run` and `demo`
+# refuse it before anything flies ("mission.waypoints: no mission waypoints").
+# Every waypoint must lie inside guidance.geofence, its altitude within
+# altitude_min_m .. altitude_max_m. A key
 # that is not listed here is an error naming this file and the dotted key
 # (e.g. "configs/default.yaml: planner.cel_m: unknown key"). Units are in the
 # names: _m metres, _s seconds, _hz hertz, _m_s metres per second.

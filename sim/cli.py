@@ -17,10 +17,11 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import sys
 import time
 
-from companion.core.errors import CompanionError
+from companion.core.errors import CompanionError, InvalidInput
 from sim.scenario import default_scenario_path, load_scenario
 from sim.server import DEFAULT_ENDPOINTS, SimServer, parse_endpoint
 from sim.world import World
@@ -56,11 +57,29 @@ def _params(items: list[str]) -> dict[str, float]:
             out[name.strip()] = float(value)
         except ValueError:
             raise ValueError(f"--param {item!r}: {value!r} is not a number") from None
+        if not math.isfinite(out[name.strip()]):
+            raise ValueError(f"--param {item!r}: {value!r} is not a finite number")
     return out
+
+
+MAX_SPEED = 1000.0     # x real time: beyond this no loop keeps up, and nothing needs it
+
+
+def check_numbers(args: argparse.Namespace) -> None:
+    """--speed in (0, MAX_SPEED], --duration finite and > 0; InvalidInput naming the option."""
+    if not (math.isfinite(args.speed) and 0 < args.speed <= MAX_SPEED):
+        raise InvalidInput("--speed", args.speed, f"must be a number in (0, {MAX_SPEED:g}] (x real time)")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise InvalidInput("--duration", args.duration, "must be a number of sim seconds > 0")
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    try:
+        check_numbers(args)
+    except InvalidInput as err:
+        print(f"sim: {err}", file=sys.stderr)
+        return 2
     logging.basicConfig(level=args.log_level, stream=sys.stderr,
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     try:

@@ -23,6 +23,7 @@ the report is then written.
 
 from __future__ import annotations
 
+import errno
 import logging
 import math
 import selectors
@@ -31,6 +32,8 @@ import socket
 import time
 from dataclasses import dataclass
 
+from companion.core.connection import parse_connection
+from companion.core.errors import LinkError
 from sim.world import World
 
 log = logging.getLogger(__name__)
@@ -54,25 +57,23 @@ class EndpointSpec:
 
 
 def parse_endpoint(text: str) -> EndpointSpec:
-    """'udpout:127.0.0.1:14540[,onboard|,normal]' -> EndpointSpec; ValueError if malformed."""
+    """'udpout:127.0.0.1:14540[,onboard|,normal]' -> EndpointSpec; ValueError
+    naming the endpoint if malformed (companion.core.connection checks the
+    form: scheme, host, port 1-65535)."""
     spec, _, profile = text.partition(",")
-    parts = spec.split(":")
-    if len(parts) != 3:
-        raise ValueError(f"endpoint {text!r}: expected udpout:HOST:PORT or udpin:HOST:PORT")
-    kind, host, port_text = parts
-    kind = {"udp": "udpin"}.get(kind, kind)
-    if kind not in ("udpout", "udpin"):
-        raise ValueError(f"endpoint {text!r}: unsupported kind {parts[0]!r} (udpout, udpin, udp)")
+    kind = spec.partition(":")[0]
+    if kind.lower() not in ("udpout", "udpin", "udp"):
+        what = "empty" if not spec.strip() else f"unsupported kind {kind!r}"
+        raise ValueError(f"endpoint {text!r}: {what}; the SITL speaks udpout:HOST:PORT or udpin:HOST:PORT "
+                         "(or udp:HOST:PORT), optionally followed by ,onboard or ,normal")
     try:
-        port = int(port_text)
-    except ValueError:
-        raise ValueError(f"endpoint {text!r}: port {port_text!r} is not a number") from None
-    if not 0 < port < 65536:
-        raise ValueError(f"endpoint {text!r}: port {port} out of range")
+        conn = parse_connection(spec)
+    except LinkError as err:
+        raise ValueError(f"endpoint {text!r}: {err.why}") from None
     if profile and profile not in ("onboard", "normal"):
         raise ValueError(f"endpoint {text!r}: profile {profile!r} (onboard or normal)")
-    profile = profile or ("normal" if port == GCS_PORT else "onboard")
-    return EndpointSpec(kind, host or "0.0.0.0", port, profile, text)
+    profile = profile or ("normal" if conn.port == GCS_PORT else "onboard")
+    return EndpointSpec(conn.scheme, conn.host, conn.port, profile, text)
 
 
 class _UdpEndpoint:
@@ -81,8 +82,14 @@ class _UdpEndpoint:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.setblocking(False)
         if spec.kind == "udpin":
-            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-            self.sock.bind((spec.host, spec.port))
+            # No SO_REUSEADDR: on Linux it would let us share a port someone
+            # already listens on and steal their datagrams; refuse instead.
+            try:
+                self.sock.bind((spec.host, spec.port))
+            except OSError as err:
+                self.sock.close()
+                why = "is already in use" if err.errno == errno.EADDRINUSE else f"cannot be bound: {err.strerror}"
+                raise ValueError(f"endpoint {spec.text!r}: {spec.host}:{spec.port} {why}") from None
             self.peer = None
         else:
             self.sock.bind(("0.0.0.0", 0))
@@ -130,7 +137,14 @@ class SimServer:
         self.duration_s = duration_s
         self.clock = clock
         self.stopping = False
-        self._endpoints = [_UdpEndpoint(spec) for spec in endpoints]
+        self._endpoints: list[_UdpEndpoint] = []
+        try:
+            for spec in endpoints:
+                self._endpoints.append(_UdpEndpoint(spec))
+        except ValueError:
+            for ep in self._endpoints:
+                ep.close()
+            raise
         for ep in self._endpoints:
             world.add_endpoint(ep.spec.name, ep.spec.profile)
         self._selector = selectors.DefaultSelector()

@@ -63,6 +63,7 @@ from companion.configfiles.paths import default_config_path
 from companion.configfiles.reader import load_yaml
 from companion.core.config import CompanionConfig, MissionConfig, config_from_mapping
 from companion.core.errors import ConfigError, InvalidInput
+from companion.core.mission_check import check_mission_flyable
 from companion.reports.demo_report import (
     build_report,
     draw_map,
@@ -123,9 +124,11 @@ def record_path(args: argparse.Namespace) -> Path | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    # Fail fast, naming file and key, whichever way it flies.
-    scenario_info(args.scenario)
-    load_config(args.config)
+    # Fail fast, naming file and key, whichever way it flies: the scenario's
+    # mission (the one flown) inside the config's geofence, and not empty.
+    info = scenario_info(args.scenario)
+    base = load_config(args.config).config
+    check_mission_flyable(dataclasses.replace(base, mission=info.mission), str(args.scenario))
     record = record_path(args)
     if record is not None and record.suffix != ".tlog":
         raise InvalidInput("--record", str(record), "must name a .tlog file")

@@ -15,7 +15,10 @@ to hold if it was flying the mission), says so by STATUSTEXT, closes the
 links and flushes the .tlog. A bad config fails before any link is opened,
 with the file and the key named (companion.cli.main turns the ConfigError into
 one line and exit code 2); that includes a missing or malformed MAVLink 2
-signing key (`link.signing_key_file`, relative to the config file).
+signing key (`link.signing_key_file`, relative to the config file), a mission
+without waypoints or with one outside the geofence, and a malformed
+connection string (`--mavlink`, `--detector`, `link.*`: companion.core.connection)
+or a port already in use (a LinkError naming the string).
 
 `--speed K` is for testing against the SITL run as `sim --speed K`: the
 companion's clock runs K times faster so its rates and timeouts stay right in
@@ -31,7 +34,9 @@ from pathlib import Path
 
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
+from companion.core.connection import parse_connection
 from companion.core.errors import InvalidInput
+from companion.core.mission_check import check_mission_flyable
 from companion.runtime.daemon import Daemon
 
 log = logging.getLogger(__name__)
@@ -99,6 +104,9 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInput("--speed", args.speed, "must be in (0, 1000)")
     loaded = load_config(args.config)
     config, species = loaded.config, loaded.species
+    check_mission_flyable(config, str(args.config))
+    for conn in ([] if args.mavlink is None else [args.mavlink]) + list(args.detector):
+        parse_connection(conn)                  # '' is refused, not silently the config's link
     log.info("config %s: mission of %d waypoints, %s at the end, %s", args.config,
              len(config.mission.waypoints), config.mission.final_action,
              "arming and taking off itself" if config.mission.arm_and_takeoff
@@ -106,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     if args.speed != 1.0:
         log.warning("clock running at %gx (SITL testing only)", args.speed)
     detectors = tuple(config.link.detectors) + tuple(args.detector)
-    daemon = Daemon(config, species, autopilot=args.mavlink, detectors=detectors,
+    daemon = Daemon(config, species, autopilot=args.mavlink or config.link.autopilot, detectors=detectors,
                     log_dir=args.log_dir, speed=args.speed, exit_when_done=args.exit_when_done,
                     signing_key=loaded.signing_key)
     code = daemon.run(args.duration)

@@ -5,7 +5,10 @@ directory; callers take the config, the species table, the signing secret and
 the resolved paths from the returned bundle instead of resolving again.
 
 Every problem is a ConfigError naming the config file and the dotted key (a
-species row's problem names the species file and `species.<name>.<key>`).
+species row's problem names the species file and `species.<name>.<key>`),
+including a mission waypoint outside the geofence (mission.waypoints[k]:
+companion.core.mission_check). A config without waypoints loads (replay and
+plan use its tables); `companion run` and `demo` refuse to fly it.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from companion.configfiles.paths import default_species_path, resolve_beside
 from companion.configfiles.reader import load_species, load_yaml, species_named_by
 from companion.configfiles.signing_key import read_signing_key
 from companion.core.config import CompanionConfig, config_from_mapping
+from companion.core.mission_check import check_mission_bounds
 from companion.core.species import SpeciesTable
 
 
@@ -46,6 +50,7 @@ def load_config(path: str | Path) -> LoadedConfig:
     path = Path(path)
     file = str(path)
     config = config_from_mapping(load_yaml(path), file=file)
+    check_mission_bounds(config, file)          # every waypoint inside the geofence, naming its key
     key, key_path = None, None
     if config.link.signing_key_file is not None:
         key_path = resolve_beside(path, config.link.signing_key_file)

@@ -9,7 +9,8 @@ paths, is companion.configfiles.loader's `load_config(path)`.
 
 Sections (units are in the names):
 
-* ``link``      MAVLink connections, component ids and MAVLink 2 signing.
+* ``link``      MAVLink connections (checked by companion.core.connection),
+                component ids and MAVLink 2 signing.
 * ``planner``   grid, footprint, search mode, prediction horizon, margins,
                 cost band, replan rate, classic (n = 0) mode, static zones.
 * ``guidance``  cruise speed, look-ahead, speed / climb limits, yaw mode,
@@ -20,19 +21,16 @@ Sections (units are in the names):
 * ``mission``   take-off altitude, survey waypoints, final action.
 * ``recording`` where the .tlog goes.
 
+companion.core.mission_check checks the mission against the geofence (every
+config file read) and that there is one to fly (before a flight).
+
 The dataclasses are plain values; the pure core (planner, guidance, safety,
 node) takes them as arguments and never reads files, and neither does this
 module.
 
-MAVLink 2 signing (https://mavlink.io/en/guide/message_signing.html):
-``link.signing_key_file`` names a file holding the 32-byte secret shared with
-the autopilot (and detectors), either the raw 32 bytes or 64 hex characters;
-a relative path is relative to the config file. With a key, every packet the
-companion sends is signed with ``link.signing_link_id`` and unsigned packets
-are rejected (and counted) unless ``link.accept_unsigned`` is true; a packet
-signed with another key is always rejected. The key file is read by
-companion.configfiles (`load_config` once at start, to fail there with file
-and key named; `read_signing_key(path)` for the daemon).
+MAVLink 2 signing (https://mavlink.io/en/guide/message_signing.html): see
+LinkConfig; the key file is read by companion.configfiles (`load_config` once
+at start, to fail there with file and key named; `read_signing_key(path)`).
 """
 
 from __future__ import annotations
@@ -42,13 +40,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from companion.core.connection import parse_connection
 from companion.core.dataclass_mapping import build_dataclass
-from companion.core.errors import InvalidInput
+from companion.core.errors import InvalidInput, LinkError
 
-# MAVLink component ids (common.xml MAV_COMPONENT): MAV_COMP_ID_AUTOPILOT1 = 1,
-# MAV_COMP_ID_CAMERA = 100, MAV_COMP_ID_ONBOARD_COMPUTER = 191,
-# MAV_COMP_ID_ONBOARD_COMPUTER2 = 192, MAV_COMP_ID_OBSTACLE_AVOIDANCE = 196
-# (checked against pymavlink 2.4.50's generated common dialect).
+# MAVLink component ids (common.xml MAV_COMPONENT; checked against pymavlink 2.4.50's common dialect).
 MAV_COMP_ID_AUTOPILOT1 = 1
 MAV_COMP_ID_CAMERA = 100
 MAV_COMP_ID_ONBOARD_COMPUTER = 191
@@ -101,8 +97,11 @@ class LinkConfig:
     accept_unsigned: bool = False
 
     def __post_init__(self) -> None:
-        if not self.autopilot.strip():
-            raise InvalidInput("autopilot", self.autopilot, "must be a pymavlink connection string")
+        for name, text in (("autopilot", self.autopilot), *(("detectors", d) for d in self.detectors)):
+            try:
+                parse_connection(text)
+            except LinkError as exc:
+                raise InvalidInput(name, text, exc.why) from None
         if not 1 <= self.system_id <= 255:
             raise InvalidInput("system_id", self.system_id, "must be in 1..255")
         _component_id("component_id", self.component_id)

@@ -68,6 +68,16 @@ class ConfigError(CompanionError):
         self.why = why
 
 
+class LinkError(CompanionError, ValueError):
+    """A connection string that is malformed or cannot be opened, or a
+    transport that died. `connection` is the string, `why` what is wrong."""
+
+    def __init__(self, connection: str, why: str) -> None:
+        super().__init__(f"{connection}: {why}" if connection.strip() else f"{connection!r}: {why}")
+        self.connection = connection
+        self.why = why
+
+
 class LogError(CompanionError):
     """A flight log cannot be read (unknown format, empty, no position)."""
 

@@ -7,26 +7,33 @@ process-wide dialect are never used. `Link` is a transport of raw bytes
 driver loop, which decodes it with the link's `Codec` (wildlife dialect,
 MAVLink 2), and encoded packets go to `mavfile.write()`.
 
-Connection strings are pymavlink's:
+Connection strings are pymavlink's, checked first by
+companion.core.connection.parse_connection (the accepted forms are listed
+there; a bad one is a LinkError naming it):
   udpin:0.0.0.0:14540    listen; replies go to every peer heard from
                          (mavutil keeps a client set; with one autopilot that
-                         is the last sender)
+                         is the last sender); a port already in use is refused
   udpout:127.0.0.1:14580 send to a fixed address, read the replies
-  tcp:127.0.0.1:5760     connect to a TCP server
+  tcp:127.0.0.1:5760     connect to a TCP server (tcpin: listen for one)
   /dev/ttyAMA0,921600    serial device and baud rate (needs pyserial)
 """
 
 from __future__ import annotations
 
 import collections
+import errno
 import logging
 import select
+import socket
 import time
 from typing import Any
 
 from pymavlink import mavutil
 
-from companion.core.errors import CompanionError
+from companion.core.connection import Connection, parse_connection
+from companion.core.errors import LinkError
+
+__all__ = ["Link", "LinkError", "open_transport"]
 
 logger = logging.getLogger(__name__)
 
@@ -34,32 +41,47 @@ READ_SIZE = 65535        # a whole UDP datagram, or that much of a stream
 MAX_READS_PER_CALL = 256  # bound the work of one receive() on a flooded link
 
 
-class LinkError(CompanionError):
-    """A connection string that cannot be opened, or a transport that died."""
-
-    def __init__(self, connection: str, why: str) -> None:
-        super().__init__(f"{connection}: {why}")
-        self.connection = connection
-        self.why = why
-
-
 def open_transport(connection: str, system_id: int, component_id: int) -> Any:
-    """Open a pymavlink mavfile for `connection` (see the module docstring)."""
-    device, baud = connection, 115200
-    is_serial = "," in connection and not connection.startswith(("udp", "tcp", "mcast", "uds", "unix"))
-    if is_serial:
-        device, _, baud_text = connection.rpartition(",")
-        try:
-            baud = int(baud_text)
-        except ValueError:
-            raise LinkError(connection, f"baud rate {baud_text!r} is not a number") from None
+    """Open a pymavlink mavfile for `connection` (companion.core.connection
+    parses and checks it first); LinkError names the string and why."""
+    conn = parse_connection(connection)
+    if conn.scheme != "serial":
+        _check_network(conn)
     try:
-        return mavutil.mavlink_connection(device, baud=baud, source_system=system_id,
+        return mavutil.mavlink_connection(conn.pymavlink_device, baud=conn.baud, source_system=system_id,
                                           source_component=component_id, retries=0, autoreconnect=False)
     except ModuleNotFoundError as err:
         raise LinkError(connection, f"{err.name} is needed for this link (pip install pyserial)") from err
-    except (OSError, ValueError) as err:
+    except OSError as err:
+        if err.errno == errno.EADDRINUSE:
+            raise LinkError(connection, _in_use(conn)) from err
+        raise LinkError(connection, f"{conn.endpoint}: {err.strerror or err}") from err
+    except (ValueError, OverflowError) as err:
         raise LinkError(connection, str(err)) from err
+
+
+def _check_network(conn: Connection) -> None:
+    """The host resolves; a UDP port to listen on is free. pymavlink binds
+    with SO_REUSEADDR, which on Linux lets a second listener share the port
+    and silently steal the datagrams; a plain bind first says who is there."""
+    try:
+        socket.getaddrinfo(conn.host, conn.port, socket.AF_INET, socket.SOCK_DGRAM)
+    except (socket.gaierror, UnicodeError) as err:
+        raise LinkError(conn.text, f"cannot resolve host {conn.host!r}: {err}") from None
+    if conn.scheme != "udpin":
+        return
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        try:
+            probe.bind((conn.host, conn.port))
+        except OSError as err:
+            if err.errno == errno.EADDRINUSE:
+                raise LinkError(conn.text, _in_use(conn)) from None
+            raise LinkError(conn.text, f"cannot listen on {conn.endpoint}: {err.strerror or err}") from None
+
+
+def _in_use(conn: Connection) -> str:
+    return (f"{conn.endpoint} is already in use (another companion, MAVProxy or ground station "
+            f"listening there?); pick another port or stop that program")
 
 
 class Link:
@@ -74,7 +96,7 @@ class Link:
         self.stats: collections.Counter[str] = collections.Counter()
         self.last_send_s: float | None = None
         self._file = open_transport(connection, system_id, component_id)
-        self._stream = connection.startswith(("tcp:", "tcpin:", "uds:", "unix:"))
+        self._stream = parse_connection(connection).is_stream
         logger.info("MAVLink link open: %s", connection)
 
     def fileno(self) -> int | None:

@@ -251,3 +251,18 @@ def test_the_default_demo_flies_two_processes_over_udp():
     args = build_parser().parse_args(["demo"])
     assert args.udp is True and args.speed == 8.0
     assert build_parser().parse_args(["demo", "--lockstep"]).udp is False
+
+
+def test_a_scenario_waypoint_outside_the_geofence_is_refused_before_flight(tmp_path, capsys):
+    # Given the short survey with its far waypoint moved beyond the config's 1000 m geofence
+    data = yaml.safe_load(SHORT.read_text())
+    data["mission"]["waypoints"][-1] = {"north_m": 0, "east_m": 1200}
+    bad = tmp_path / "far.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    # When the demo is asked to fly it, Then it exits 2 naming the scenario file, the key and the value
+    assert main(["demo", "--lockstep", "--scenario", str(bad), "--time-limit", "3", "--report", str(tmp_path / "r.json"),
+                 "--png", str(tmp_path / "m.png"), "--no-record"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    key = f"mission.waypoints[{len(data['mission']['waypoints']) - 1}]"
+    assert str(bad) in line and key in line and "east_m 1200" in line
+    assert not (tmp_path / "r.json").exists()

@@ -62,10 +62,10 @@ def test_scenario_typo_is_one_line_on_stderr_and_exit_2(tmp_path, capsys):
     f.write_text("grid: {rows: 5, cols: 5}\nstart: [0, 0]\ngoal: [4, 4]\nanimals:\n  - {specis: koala, at: [1, 1]}\n")
 
     # When `companion plan` runs on it
-    # Then it exits 2 with one line on stderr naming the file, the key and the keys allowed
+    # Then it exits 2 with one line on stderr naming the file (its full path), the key and the keys allowed
     assert main(["plan", str(f)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["companion plan: bad.yaml: animals[0].specis: unknown key 'specis' "
+    assert err == [f"companion plan: {f}: animals[0].specis: unknown key 'specis' "
                    "(expected one of ['at', 'confidence', 'name', 'radius_m', 'species'])"]
 
 

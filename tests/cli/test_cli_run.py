@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from companion.cli.main import main
+from tests.net import free_udp_port
 
 
 def test_help_lists_the_daemon_options(capsys):
@@ -30,7 +31,7 @@ def test_top_level_help_lists_run_and_demo(capsys):
 def test_unknown_key_exits_2_naming_file_and_dotted_key(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("planner:\n  cel_m: 2.0\n")
-    assert main(["run", "--config", str(bad), "--mavlink", "udpin:127.0.0.1:0"]) == 2
+    assert main(["run", "--config", str(bad), "--mavlink", f"udpin:127.0.0.1:{free_udp_port()}"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert str(bad) in err[0] and "planner.cel_m" in err[0] and "unknown key" in err[0]
@@ -53,7 +54,7 @@ def test_missing_config_file_exits_2_naming_it(tmp_path, capsys):
 @pytest.mark.udp
 def test_unopenable_link_exits_2_naming_the_connection_and_leaves_no_empty_log(tmp_path, capsys):
     good = tmp_path / "ok.yaml"
-    good.write_text("{}\n")
+    good.write_text("mission: {waypoints: [{north_m: 0, east_m: 10}]}\n")
     logs = tmp_path / "logs"
     assert main(["run", "--config", str(good), "--mavlink", "udpin:999.1.1.1:14540", "--log-dir", str(logs)]) == 2
     assert "udpin:999.1.1.1:14540" in capsys.readouterr().err
@@ -77,7 +78,7 @@ def test_duration_runs_the_daemon_and_logs_levels_to_stderr(tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("mission: {waypoints: [{north_m: 0, east_m: 10}]}\n")
     proc = subprocess.run([sys.executable, "-m", "companion", "run", "--config", str(cfg),
-                           "--mavlink", "udpin:127.0.0.1:0", "--log-dir", str(tmp_path / "logs"),
+                           "--mavlink", f"udpin:127.0.0.1:{free_udp_port()}", "--log-dir", str(tmp_path / "logs"),
                            "--duration", "1.5"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stderr.splitlines()
@@ -93,13 +94,13 @@ def test_under_systemd_journal_each_line_carries_its_syslog_priority(tmp_path):
     lines start with the sd-daemon(3) prefix the journal turns into a priority."""
     import os
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("recording: {enabled: false}\n")
+    cfg.write_text("recording: {enabled: false}\nmission: {waypoints: [{north_m: 0, east_m: 10}]}\n")
     err_path = tmp_path / "stderr"
     with open(err_path, "wb") as err:
         st = os.fstat(err.fileno())
         env = dict(os.environ, JOURNAL_STREAM=f"{st.st_dev}:{st.st_ino}")
         proc = subprocess.run([sys.executable, "-m", "companion", "run", "--config", str(cfg),
-                               "--mavlink", "udpin:127.0.0.1:0", "--duration", "0.5"],
+                               "--mavlink", f"udpin:127.0.0.1:{free_udp_port()}", "--duration", "0.5"],
                               stderr=err, env=env, timeout=60)
     assert proc.returncode == 0
     lines = err_path.read_text().splitlines()
@@ -115,7 +116,7 @@ def test_a_missing_or_malformed_signing_key_exits_2_naming_config_key_and_key_fi
         key.write_bytes(content)
     cfg = tmp_path / "signed.yaml"
     cfg.write_text("link:\n  signing_key_file: signing.key\n")
-    assert main(["run", "--config", str(cfg), "--mavlink", "udpin:127.0.0.1:0",
+    assert main(["run", "--config", str(cfg), "--mavlink", f"udpin:127.0.0.1:{free_udp_port()}",
                  "--log-dir", str(tmp_path / "logs")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
@@ -128,10 +129,58 @@ def test_a_signed_run_logs_that_signing_is_on(tmp_path):
     (tmp_path / "signing.key").write_text(bytes(range(1, 33)).hex() + "\n")
     (tmp_path / "signing.key").chmod(0o600)
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("link: {signing_key_file: signing.key, signing_link_id: 4}\nrecording: {enabled: false}\n")
+    cfg.write_text("link: {signing_key_file: signing.key, signing_link_id: 4}\nrecording: {enabled: false}\n"
+                   "mission: {waypoints: [{north_m: 0, east_m: 10}]}\n")
     proc = subprocess.run([sys.executable, "-m", "companion", "run", "--config", str(cfg),
-                           "--mavlink", "udpin:127.0.0.1:0", "--duration", "0.5"],
+                           "--mavlink", f"udpin:127.0.0.1:{free_udp_port()}", "--duration", "0.5"],
                           capture_output=True, text=True, timeout=60, cwd="/")
     assert proc.returncode == 0, proc.stderr
     assert "MAVLink 2 signing on: link id 4, unsigned packets rejected" in proc.stderr
     assert bytes(range(1, 33)).hex() not in proc.stderr
+
+
+@pytest.mark.parametrize("conn, words", [
+    ("udpin:127.0.0.1:99999", ["udpin:127.0.0.1:99999", "port must be 1-65535"]),
+    ("foo:bar", ["foo:bar", "unknown scheme 'foo'", "udpin:HOST:PORT", "udpout:HOST:PORT", "tcp:HOST:PORT",
+                 "tcpin:HOST:PORT", "DEVICE[,BAUD]"]),
+    ("", ["empty connection string"]),
+])
+def test_a_bad_connection_string_exits_2_with_one_line_naming_it(tmp_path, capsys, conn, words):
+    # Given a config that could fly, and a malformed --mavlink
+    assert main(["run", "--mavlink", conn, "--log-dir", str(tmp_path / "logs"), "--duration", "0.5"]) == 2
+    # Then one line says which string and what is wrong, and nothing was opened or recorded
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("companion run: ") and all(w in line for w in words), line
+    assert not (tmp_path / "logs").exists()
+
+
+@pytest.mark.udp
+def test_a_port_already_in_use_exits_2_naming_the_endpoint(tmp_path, capsys):
+    import socket
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as taken:
+        taken.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)   # as pymavlink's own listener does
+        taken.bind(("127.0.0.1", 0))
+        port = taken.getsockname()[1]
+        assert main(["run", "--mavlink", f"udpin:127.0.0.1:{port}", "--log-dir", str(tmp_path / "logs"),
+                     "--duration", "0.5"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert f"127.0.0.1:{port} is already in use" in line
+
+
+def test_an_empty_config_file_is_refused_before_flight_for_want_of_waypoints(tmp_path, capsys):
+    # Given an empty config file (every default: no mission waypoints)
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("")
+    # When the daemon is started with it, Then it refuses to fly a mission of 0 waypoints
+    assert main(["run", "--config", str(empty), "--log-dir", str(tmp_path / "logs"), "--duration", "0.5"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert str(empty) in line and "mission.waypoints" in line and "no mission waypoints" in line
+    assert not (tmp_path / "logs").exists()
+
+
+def test_a_waypoint_outside_the_geofence_is_refused_naming_file_key_and_value(tmp_path, capsys):
+    cfg = tmp_path / "far.yaml"
+    cfg.write_text("mission:\n  waypoints:\n    - {north_m: 0, east_m: 100}\n    - {north_m: 0, east_m: 1500}\n")
+    assert main(["run", "--config", str(cfg), "--log-dir", str(tmp_path / "logs"), "--duration", "0.5"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert str(cfg) in line and "mission.waypoints[1]" in line and "1500" in line and "geofence" in line

@@ -138,7 +138,9 @@ def test_shipped_default_config_lists_every_key_and_loads():
 
 def test_shipped_default_config_has_the_code_defaults_apart_from_its_mission_and_speed_caps():
     shipped = load_config(DEFAULT).config
-    assert replace(shipped, mission=MissionConfig(), tracks=CompanionConfig().tracks) == CompanionConfig()
+    # as configs/default.yaml's header says: the mission and tracks.species_max_speed_m_s, nothing else
+    tracks = replace(shipped.tracks, species_max_speed_m_s={})
+    assert replace(shipped, mission=MissionConfig(), tracks=tracks) == CompanionConfig()
 
 
 def test_shipped_mission_is_the_demo_scenario_survey():

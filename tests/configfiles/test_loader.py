@@ -94,3 +94,33 @@ def test_a_species_file_that_is_no_path_is_named(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_config(tmp_path / "c.yaml")
     assert err.value.key == "species_file" and "string" in err.value.why
+
+
+@pytest.mark.parametrize("text, key, words", [
+    ("link: {autopilot: 'udpin:0.0.0.0:99999'}\n", "link.autopilot", "the port must be 1-65535"),
+    ("link: {autopilot: 'foo:bar'}\n", "link.autopilot", "unknown scheme 'foo'"),
+    ("link: {autopilot: ''}\n", "link.autopilot", "empty connection string"),
+    ("link: {detectors: ['udpin:0.0.0.0:14560', 'udpout:h']}\n", "link.detectors", "no port given"),
+])
+def test_a_bad_connection_string_in_the_config_names_file_and_key(tmp_path, text, key, words):
+    (tmp_path / "c.yaml").write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_config(tmp_path / "c.yaml")
+    assert (err.value.file, err.value.key) == (str(tmp_path / "c.yaml"), key) and words in err.value.why
+
+
+def test_a_waypoint_outside_the_geofence_names_the_file_the_key_and_the_value(tmp_path):
+    (tmp_path / "c.yaml").write_text(
+        "guidance: {geofence: {north_min_m: -200, north_max_m: 200}}\n"
+        "mission:\n  waypoints:\n    - {north_m: 0, east_m: 10}\n    - {north_m: 10, east_m: 10}\n"
+        "    - {north_m: 20, east_m: 10}\n    - {north_m: 250, east_m: 10}\n")
+    with pytest.raises(ConfigError) as err:
+        load_config(tmp_path / "c.yaml")
+    assert (err.value.file, err.value.key) == (str(tmp_path / "c.yaml"), "mission.waypoints[3]")
+    assert "north_m 250" in err.value.why and "geofence" in err.value.why
+
+
+def test_an_empty_config_loads_as_every_default_without_a_mission(tmp_path):
+    (tmp_path / "empty.yaml").write_text("")
+    assert load_config(tmp_path / "empty.yaml").config == CompanionConfig()
+    assert CompanionConfig().mission.waypoints == ()     # `run` and `demo` refuse to fly it

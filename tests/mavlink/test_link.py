@@ -131,3 +131,24 @@ def test_bad_serial_baud_is_a_link_error_naming_the_connection():
 def test_bad_udp_address_is_a_link_error():
     with pytest.raises(LinkError):
         Link("udpin:not-an-address")
+
+
+def test_listening_on_a_port_already_in_use_is_a_link_error_naming_the_endpoint():
+    # Given another program listening on a UDP port (with SO_REUSEADDR, as pymavlink's listeners do)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as taken:
+        taken.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        taken.bind(("127.0.0.1", 0))
+        port = taken.getsockname()[1]
+        # When the companion listens there too, Then it is refused (not a silent share), naming the endpoint
+        with pytest.raises(LinkError, match=rf"^udpin:127\.0\.0\.1:{port}: 127\.0\.0\.1:{port} is already in use"):
+            Link(f"udpin:127.0.0.1:{port}")
+
+
+def test_a_host_that_does_not_resolve_is_a_link_error():
+    with pytest.raises(LinkError, match="cannot resolve host 'no-such-host.invalid'"):
+        Link("udpout:no-such-host.invalid:14540")
+
+
+def test_a_malformed_string_is_refused_before_pymavlink_sees_it():
+    with pytest.raises(LinkError, match="port 99999 is out of range; the port must be 1-65535"):
+        Link("udpin:127.0.0.1:99999")
