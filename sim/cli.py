@@ -7,7 +7,8 @@ Defaults: configs/scenarios/default.yaml, the scenario's flavor, real time,
 udpout:127.0.0.1:14540 (companion, PX4 'onboard' streams) and
 udpout:127.0.0.1:14550 (ground station), until Ctrl-C / SIGTERM or the
 scenario's time limit. On exit it writes the JSON report to --report (if
-given) and prints a one-line summary. MAVLink time_boot_ms is sim time; the
+given) and prints a one-line summary. Exit code 0, 1 when an animal was
+disturbed, 2 for bad input (EXIT_CODES). MAVLink time_boot_ms is sim time; the
 detector's ANIMAL_TRACK time_usec is UNIX time (start wall clock + sim time),
 as wildlife.xml defines it.
 """
@@ -31,7 +32,8 @@ log = logging.getLogger("sim")
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sim", description="Python SITL stand-in speaking MAVLink "
-                                "like PX4 or ArduPilot Copter, with animals and a disturbance judge.")
+                                "like PX4 or ArduPilot Copter, with animals and a disturbance judge.",
+                                epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenario", default=str(default_scenario_path()), help="scenario YAML")
     p.add_argument("--flavor", choices=("px4", "ardupilot"), help="autopilot flavor (default: the scenario's)")
     p.add_argument("--speed", type=float, default=1.0, help="K x real time (sim timestamps stay in sim time)")
@@ -62,6 +64,10 @@ def _params(items: list[str]) -> dict[str, float]:
     return out
 
 
+EXIT_CODES = """exit codes:
+  0  ran to the end (duration, time limit or SIGTERM) and no animal was disturbed
+  1  the judge saw an animal disturbed (the report says which, when and how close)
+  2  bad input: scenario, endpoint, port in use, --speed, --duration, --param"""
 MAX_SPEED = 1000.0     # x real time: beyond this no loop keeps up, and nothing needs it
 
 
@@ -103,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = {key: report.get(key) for key in ("disturbances", "protocol_events", "failsafes",
                                                  "flight_time_s", "sim_time_s")}
     print(json.dumps(summary))
-    return 0
+    return 1 if report.get("disturbances") else 0
 
 
 if __name__ == "__main__":

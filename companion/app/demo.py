@@ -29,7 +29,9 @@ waypoint k/N, closest approach so far vs keep-out, time), writes the JSON
 report (companion.reports.demo_report: the SITL's ground truth plus the companion's
 part) and the map PNG, and prints a summary table. `--classic` plans with
 n = 0 (the paper's classic A*): animals get disturbed, which is the paper's
-point. Exit code 0 when the mission completed, 1 when it did not.
+point. Exit code 0 when the mission completed and no animal was disturbed,
+1 when it did not complete or (except with --classic, expected to disturb)
+an animal was disturbed, 2 for bad input.
 
 Every MAVLink packet in and out is recorded to `--record F.tlog` (default
 demo.tlog beside the report: out/demo.tlog), either way: lockstep records
@@ -66,6 +68,7 @@ from companion.core.errors import ConfigError, InvalidInput
 from companion.core.mission_check import check_mission_flyable
 from companion.reports.demo_report import (
     build_report,
+    demo_exit_code,
     draw_map,
     flown_config_path,
     replay_command,
@@ -79,6 +82,11 @@ from companion.runtime.daemon import Daemon
 log = logging.getLogger(__name__)
 
 HELP = "fly the demo scenario (SITL + companion over UDP loopback, or --lockstep in one process): progress, report, map"
+EXIT_CODES = """exit codes:
+  0  the mission completed and no animal was disturbed
+  1  the mission did not complete, or an animal was disturbed (not with --classic:
+     the n = 0 baseline is expected to disturb; then only completion counts)
+  2  bad input: scenario, config, arguments"""
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_SCENARIO = ROOT / "configs" / "scenarios" / "default.yaml"
 DEFAULT_SPEED = 8.0           # x real time over UDP (see the module docstring)
@@ -250,7 +258,7 @@ def run_udp(args: argparse.Namespace) -> int:
     print(f"  report {args.report}, map {args.png}  ({wall_s:.1f} s wall)")
     if replay:
         print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
-    return 0 if report["mission_complete"] else 1
+    return demo_exit_code(report, classic=args.classic)
 
 
 def _flight_config(base: CompanionConfig, mission: MissionConfig, *, classic: bool,

@@ -8,7 +8,8 @@ every packet in and out goes to F.tlog, the config the companion flew (the
 scenario's mission in the base config) to F.config.yaml beside it, and the
 last line is the `companion replay` command that regenerates every setpoint
 (it names the base config file itself when that already is the flown one).
-Returns 0 when the mission completed, 1 when it did not; bad input raises
+Returns 0 when the mission completed without a disturbance, 1 when it did
+not complete or (not --classic) an animal was disturbed; bad input raises
 a CompanionError (the CLI's exit code 2), Ctrl-C a KeyboardInterrupt (130)
 after the tlog is closed.
 """
@@ -28,6 +29,7 @@ from companion.configfiles.loader import load_config
 from companion.configfiles.reader import load_species
 from companion.reports.demo_report import (
     build_report,
+    demo_exit_code,
     draw_map,
     flown_config_path,
     replay_command,
@@ -78,7 +80,7 @@ def fly_lockstep(args: argparse.Namespace, record: Path | None) -> int:
           f"  ({result.sim_time_s:.0f} s sim in {result.wall_time_s:.1f} s wall)")
     if replay:
         print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
-    return 0 if report["mission_complete"] else 1
+    return demo_exit_code(report, classic=args.classic)
 
 
 @contextlib.contextmanager

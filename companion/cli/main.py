@@ -3,6 +3,7 @@
 Each subcommand lives in its own module, which exposes
 
     HELP: str                         one line for `companion --help`
+    EXIT_CODES: str                   the `--help` epilog: what 0, 1 and 2 mean for it
     add_arguments(parser) -> None     its options
     run(args) -> int                  the exit code
 
@@ -40,17 +41,24 @@ COMMANDS: tuple[tuple[str, str], ...] = (
 EXIT_OK = 0
 EXIT_FAILED = 1       # ran, but the result is a failure (no path, benchmark mismatch)
 EXIT_USAGE = 2        # bad input: config, arguments, files
+EXIT_CODES = """exit codes (each COMMAND --help says what they mean for it):
+  0  ok
+  1  the mission failed or animals were disturbed (not with demo --classic, a baseline
+     expected to disturb); no path; a replay that does not match
+  2  bad input: config, scenario, log, connection string or arguments (one line names it)"""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="companion", description="Wildlife-safe MAVLink companion planner.")
+    parser = argparse.ArgumentParser(prog="companion", description="Wildlife-safe MAVLink companion planner.",
+                                     epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv: debug)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name, module_name in COMMANDS:
         module = importlib.import_module(module_name)
-        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP, epilog=module.EXIT_CODES,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
         module.add_arguments(p)
         p.set_defaults(_module=module_name, _command=name)
     return parser

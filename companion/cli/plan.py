@@ -32,6 +32,10 @@ from companion.studies.plan_solver import PlanResult, solve
 log = logging.getLogger(__name__)
 
 HELP = "plan a path for a YAML scenario, or check a MovingAI benchmark (.map + .scen)"
+EXIT_CODES = """exit codes:
+  0  a path was found (every benchmark problem matched its optimal length)
+  1  no path (start or goal blocked, no path), or a benchmark mismatch
+  2  bad input: scenario, map, arguments"""
 RELATIVE_TOLERANCE = 1e-6
 
 

@@ -18,7 +18,7 @@ A progress bar goes to stderr (a terminal only) once the work has taken more
 than a couple of seconds.
 
 The shell only: parse the arguments, call companion.replay, print, and map a
-failing core replay to exit code 1.
+failing core replay, or animals the flown track disturbed, to exit code 1.
 """
 
 from __future__ import annotations
@@ -39,6 +39,10 @@ from companion.replay.summary import describe, describe_log
 from companion.reports.replay_map import draw_replay
 
 HELP = "replay a flight log (tlog, DataFlash, ULog) against an overlay of animals"
+EXIT_CODES = """exit codes:
+  0  replayed: no overlay animal disturbed, and our own tlog's setpoints regenerated identically
+  1  the flown track disturbed an overlay animal, or the core replay failed (setpoints differ)
+  2  bad input: unreadable log, config, overlay or arguments"""
 PROGRESS_DELAY_S = 2.0
 
 
@@ -127,5 +131,6 @@ def run(args: argparse.Namespace, out: TextIO | None = None) -> int:
         for path in (args.report, args.png):
             if path is not None:
                 print(f"wrote {path}", file=out)
-    # The track and the animals were reported; a failing core replay still fails the run.
-    return EXIT_FAILED if result.core_error else EXIT_OK
+    # The track and the animals were reported; a failing core replay, or an
+    # overlay animal the flown track disturbed, still fails the run (exit 1).
+    return EXIT_FAILED if result.core_error or report["disturbed"] else EXIT_OK

@@ -17,6 +17,10 @@ from companion.core.errors import InvalidInput
 from companion.sweep.flight import CONFIGS
 
 HELP = "fly scenario families over many seeds and planner configs (Dask), results.jsonl + summary.md"
+EXIT_CODES = """exit codes:
+  0  every flight ran and is on file (disturbances are results in summary.md, not failures)
+  1  a flight raised even after its retries
+  2  bad input: family files, seeds, configs, arguments"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -145,6 +145,15 @@ def write_flown_config(config, path: str | Path, *, tlog: str | Path, scenario: 
     return path
 
 
+def demo_exit_code(report: dict, *, classic: bool) -> int:
+    """0 when the mission completed without disturbing an animal; 1 when it
+    did not complete, or (unless `classic`: the n = 0 baseline is expected to
+    disturb) any animal was disturbed."""
+    if not report["mission_complete"]:
+        return 1
+    return 1 if report["disturbances"] and not classic else 0
+
+
 def replay_command(tlog: str | Path, config: str | Path) -> str:
     """The command that re-runs a recorded flight and checks every setpoint
     (paths under the working directory shown relative to it)."""

@@ -176,7 +176,8 @@ class Daemon:
 
     def run(self, duration_s: float | None = None) -> int:
         """Serve until SIGTERM/SIGINT, `duration_s` (of the daemon's clock), or,
-        with `exit_when_done`, the end of the mission. Returns the exit code."""
+        with `exit_when_done`, the end of the mission. Returns the exit code
+        (`exit_code`: 1 when a started mission was not completed)."""
         previous = {sig: signal.signal(sig, self.request_stop) for sig in (signal.SIGTERM, signal.SIGINT)}
         start = self.now
         log.info("companion running: autopilot %s%s", self.autopilot.connection,
@@ -200,6 +201,16 @@ class Daemon:
             self.shutdown()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
+        return self.exit_code()
+
+    def exit_code(self) -> int:
+        """1 when a mission was started and not completed (the pilot took
+        over, the link died, a stop came mid-survey), else 0 (done, or no
+        mission ever started: a service stopped while idle)."""
+        mission = self.node.mission
+        if mission is not None and not mission.done:
+            log.error("mission not completed: %d of %d waypoints reached", mission.index, len(mission.goals))
+            return 1
         return 0
 
     def step(self) -> None:

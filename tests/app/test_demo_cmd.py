@@ -266,3 +266,16 @@ def test_a_scenario_waypoint_outside_the_geofence_is_refused_before_flight(tmp_p
     key = f"mission.waypoints[{len(data['mission']['waypoints']) - 1}]"
     assert str(bad) in line and key in line and "east_m 1200" in line
     assert not (tmp_path / "r.json").exists()
+
+
+@pytest.mark.parametrize("complete, disturbances, classic, code", [
+    (True, 0, False, 0),
+    (True, 2, False, 1),       # completed, but it disturbed animals: a failure
+    (True, 2, True, 0),        # --classic: the baseline is expected to disturb
+    (False, 0, False, 1),
+    (False, 0, True, 1),
+    (False, 3, True, 1),
+])
+def test_the_demo_exit_code_is_0_only_for_a_completed_undisturbing_mission(complete, disturbances, classic, code):
+    from companion.reports.demo_report import demo_exit_code
+    assert demo_exit_code({"mission_complete": complete, "disturbances": disturbances}, classic=classic) == code

@@ -184,3 +184,21 @@ def test_a_waypoint_outside_the_geofence_is_refused_naming_file_key_and_value(tm
     assert main(["run", "--config", str(cfg), "--log-dir", str(tmp_path / "logs"), "--duration", "0.5"]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert str(cfg) in line and "mission.waypoints[1]" in line and "1500" in line and "geofence" in line
+
+
+@pytest.mark.parametrize("command", ["plan", "paper", "replay", "run", "demo", "sweep"])
+def test_every_subcommand_help_ends_with_its_exit_codes(command, capsys):
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = capsys.readouterr().out
+    epilog = text[text.index("exit codes:"):]
+    assert [line.split()[0] for line in epilog.splitlines()[1:] if line[:3].strip().isdigit()] == ["0", "1", "2"]
+
+
+def test_top_level_help_and_the_readme_document_the_exit_codes(capsys):
+    from pathlib import Path
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert "exit codes" in capsys.readouterr().out
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert "### Exit codes" in readme and "| 1 | the mission failed or animals were disturbed" in readme

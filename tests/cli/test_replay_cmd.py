@@ -54,9 +54,9 @@ def far():
 
 
 @needs_logs
-def test_an_animal_on_the_flown_path_is_reported_disturbed(on_path):
+def test_an_animal_on_the_flown_path_is_reported_disturbed_and_the_replay_exits_1(on_path):
     code, _out, _err, report, _png = on_path
-    assert code == 0 and report["disturbed"] is True
+    assert code == 1 and report["disturbed"] is True      # reported in full, then exit 1: animals were disturbed
     koala = next(a for a in report["animals"] if a["id"] == "koala-1")
     assert koala["disturbed"] and koala["events"]
     assert koala["min_distance_3d_m"] < koala["alert_radius_m"]

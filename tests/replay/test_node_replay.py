@@ -262,15 +262,16 @@ def test_a_daemon_shutdown_at_the_end_of_the_log_is_regenerated(flight, tmp_path
     """The daemon's last packets come from Node.shutdown (hold, and a
     STATUSTEXT), not from a tick: the replay regenerates them the same way."""
     # Given a recorded flight that ends with the daemon's shutdown: the hold command and its status text
-    path = tmp_path / "with_shutdown.tlog"
-    path.write_bytes(flight.path.read_bytes())
     node = flight.result.node      # the flown node, where the recording stopped (no other test uses it)
     bridge = CompanionBridge(node)
     now = companion_time(flight.result.sim_time_s + 0.004)    # the daemon's next loop pass
-    recorder = TlogRecorder(path, fsync=False)
+    tail = tmp_path / "shutdown.tlog"         # a recorder starts a fresh file: record the tail, then join
+    recorder = TlogRecorder(tail, fsync=False)
     for item in node.shutdown(now):           # as companion.runtime.daemon.Daemon.shutdown does
         recorder.record(now, bridge.codec.encode(bridge.to_message(item)))
     recorder.close()
+    path = tmp_path / "with_shutdown.tlog"
+    path.write_bytes(flight.path.read_bytes() + tail.read_bytes())
 
     # When it is replayed
     result = replay_own(path, flown_config(), None)

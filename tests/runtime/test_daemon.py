@@ -132,7 +132,7 @@ def test_given_px4_telemetry_the_daemon_binds_and_streams_setpoints_once_the_pil
 
     daemon = Daemon(survey_config(), load_species(), autopilot=px4.pipe, detectors=(), clock=clock,
                     observer=observer)
-    assert daemon.run(duration_s=5.0) == 0
+    assert daemon.run(duration_s=5.0) == 1                 # stopped mid-survey: the mission was not completed
     assert daemon.node.autopilot == (1, 1)
     assert Phase.WAIT_PILOT in phases and phases[-1] is Phase.MISSION
     assert daemon.node.phase is Phase.STOPPED               # the run's end stops commanding
@@ -152,7 +152,7 @@ def test_when_stop_is_requested_it_shuts_down_tells_the_operator_and_closes_link
 
     daemon = Daemon(survey_config(), load_species(), autopilot=px4.pipe, detectors=(), clock=clock,
                     log_dir=str(tmp_path), observer=observer)
-    assert daemon.run(duration_s=60.0) == 0
+    assert daemon.run(duration_s=60.0) == 0                # stopped before any mission began: nothing failed
     assert daemon.node.phase is Phase.STOPPED and px4.pipe.closed
     texts = [m.text for m in px4.heard() if m.get_type() == "STATUSTEXT"]
     assert texts[-1] == "Companion shutting down: stopped"

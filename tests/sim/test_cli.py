@@ -34,4 +34,6 @@ def test_help_documents_the_exit_codes(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])
     text = capsys.readouterr().out
-    assert "Exit codes" in text and "0 " in text and "2 " in text
+    epilog = text[text.index("exit codes:"):]
+    assert [line.split()[0] for line in epilog.splitlines()[1:] if line[:3].strip().isdigit()] == ["0", "1", "2"]
+    assert "disturbed" in epilog
