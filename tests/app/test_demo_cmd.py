@@ -135,8 +135,20 @@ def test_the_demo_records_beside_the_report_and_its_replay_command_regenerates_e
     assert match and match[1] == match[2] and int(match[1]) > 500
 
 
+def stale_recording(tlog: Path) -> None:
+    """An older run's packets already in `tlog` (setpoints the new run never sent)."""
+    from companion.core.messages import Setpoint
+    from companion.mavlink import codec as c
+    from companion.mavlink.recorder import TlogRecorder
+    sender = c.Codec(1, 191)
+    with TlogRecorder(tlog) as rec:
+        for k in range(50):
+            rec.record(1_700_000_000.0 + 0.05 * k, sender.encode(c.setpoint_to_message(Setpoint(k, 5.0, 0, -9), 1)))
+
+
 def test_a_short_recorded_ardupilot_flight_replays_identically_with_the_flown_config(tmp_path):
     tlog = tmp_path / "flights" / "short.tlog"
+    stale_recording(tlog)                     # a previous run's log at the same path is replaced, not extended
     code = main(["demo", "--lockstep", "--scenario", str(SHORT), "--flavor", "ardupilot", "--time-limit", "25",
                  "--record", str(tlog), "--report", str(tmp_path / "r.json"), "--png", str(tmp_path / "m.png")])
     assert code == 1                          # 25 s: still on the survey line
@@ -239,3 +251,31 @@ def test_the_default_demo_flies_two_processes_over_udp():
     args = build_parser().parse_args(["demo"])
     assert args.udp is True and args.speed == 8.0
     assert build_parser().parse_args(["demo", "--lockstep"]).udp is False
+
+
+def test_a_scenario_waypoint_outside_the_geofence_is_refused_before_flight(tmp_path, capsys):
+    # Given the short survey with its far waypoint moved beyond the config's 1000 m geofence
+    data = yaml.safe_load(SHORT.read_text())
+    data["mission"]["waypoints"][-1] = {"north_m": 0, "east_m": 1200}
+    bad = tmp_path / "far.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    # When the demo is asked to fly it, Then it exits 2 naming the scenario file, the key and the value
+    assert main(["demo", "--lockstep", "--scenario", str(bad), "--time-limit", "3", "--report", str(tmp_path / "r.json"),
+                 "--png", str(tmp_path / "m.png"), "--no-record"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    key = f"mission.waypoints[{len(data['mission']['waypoints']) - 1}]"
+    assert str(bad) in line and key in line and "east_m 1200" in line
+    assert not (tmp_path / "r.json").exists()
+
+
+@pytest.mark.parametrize("complete, disturbances, classic, code", [
+    (True, 0, False, 0),
+    (True, 2, False, 1),       # completed, but it disturbed animals: a failure
+    (True, 2, True, 0),        # --classic: the baseline is expected to disturb
+    (False, 0, False, 1),
+    (False, 0, True, 1),
+    (False, 3, True, 1),
+])
+def test_the_demo_exit_code_is_0_only_for_a_completed_undisturbing_mission(complete, disturbances, classic, code):
+    from companion.reports.demo_report import demo_exit_code
+    assert demo_exit_code({"mission_complete": complete, "disturbances": disturbances}, classic=classic) == code
