@@ -54,8 +54,8 @@ planner:
   mode: octile                  # octile (optimal) | paper (diagonal 1.4, Manhattan heuristic, as the paper)
   horizon_s: 20.0               # animals are predicted this far ahead; their swept region is blocked
   max_horizon_s: 300.0          # a walking animal is swept as long as the drone needs to cross its caution ring
-  escape_commit_s: 30.0         # an escape and this long after it: walking animals swept for all of max_horizon_s ...
-  escape_margin_m: 20.0         # ... and the drone kept this much farther out than the zones (no escape/wait flips)
+  escape_commit_s: 30.0         # after an escape, for this long ...
+  escape_margin_m: 20.0         # ... the drone is kept this much farther out than the zones (no escape/wait flips)
   margin_m: 5.0                 # added to every keep-out
   sigma_scale: 2.0              # keep-out grows by this many position sigmas (sigma grows with track age)
   max_decel_m_s2: 2.0           # stopping distance v^2 / (2 a) at cruise speed is added to every keep-out

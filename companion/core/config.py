@@ -153,8 +153,8 @@ class PlannerConfig:
     mode: Literal["octile", "paper"] = "octile"
     horizon_s: float = 20.0
     max_horizon_s: float = 300.0
-    escape_commit_s: float = 30.0     # after an escape, walking animals stay swept for all of max_horizon_s ...
-    escape_margin_m: float = 20.0     # ... and the grid keeps this much more than the zones (hysteresis)
+    escape_commit_s: float = 30.0     # after an escape, for this long ...
+    escape_margin_m: float = 20.0     # ... the grid keeps this much more than the zones (hysteresis)
     margin_m: float = 5.0
     sigma_scale: float = 2.0
     max_decel_m_s2: float = 2.0

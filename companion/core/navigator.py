@@ -123,7 +123,7 @@ class Navigator:
             self.plan = self.planner.plan((vehicle.north_m, vehicle.east_m, vehicle.down_m),
                                           (goal.north_m, goal.east_m, goal.down_m),
                                           tracks.predict(now), now=now,
-                                          full_horizon=now < self._escape_commit_until)
+                                          hysteresis=now < self._escape_commit_until)
         except (PlanningError, InvalidInput) as exc:
             if self.plan_error is not type(exc):
                 log.warning("planning failed: %s", exc)
@@ -137,9 +137,9 @@ class Navigator:
         self.plan_error = None
         self.plans_made += 1
         if self.plan.start_escaped:
-            # Commit to the escape: keep planning on the long sweeps it left,
-            # or a walking animal's short sweep, whose end a noisy velocity
-            # moves by tens of metres, flips follow <-> escape every replan.
+            # Commit to the escape: keep the drone escape_margin_m outside the
+            # zones for a while, or a zone's edge wobbling with track noise
+            # flips it between escaping and waiting at every replan.
             self._escape_commit_until = now + self.config.planner.escape_commit_s
         tracks.mark_planned(now)
         return True

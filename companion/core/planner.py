@@ -123,11 +123,13 @@ class Planner:
 
     def plan(self, vehicle_ned: Sequence[float], goal_ned: Sequence[float],
              predicted_animals: Sequence[PredictedAnimal] = (),
-             static_zones: Sequence[StaticZone] = (), now: float = 0.0, full_horizon: bool = False) -> Plan:
+             static_zones: Sequence[StaticZone] = (), now: float = 0.0, hysteresis: bool = False) -> Plan:
         """A path from the vehicle to the goal around every keep-out; see the
         module docstring. `static_zones` add to the configured ones.
-        `full_horizon`: sweep walking animals for all of max_horizon_s, as an
-        escape does (the navigator keeps it on for a while after one)."""
+        `hysteresis` (the navigator keeps it on for a while after an escape):
+        the grid keeps `escape_margin_m` more than the zones, but only the
+        zones themselves make an escape — the drone settles that far out,
+        and an edge wobbling by less does not flip it to escaping again."""
         tick = self.clock
         t0 = tick() if tick else 0.0
         vehicle = _point("vehicle_ned", vehicle_ned)
@@ -139,13 +141,9 @@ class Planner:
         flight_down = max(vehicle[2], goal[2])        # the lower altitude is the cautious one
         zones = animal_zones(predicted_animals, self.species, flight_down_m=flight_down,
                              group_link_m=cfg.group_link_m)
-        params = replace(self.sweep_params, full_horizon=True) if full_horizon else self.sweep_params
-        discs = () if cfg.classic else sweep(zones, params, now, vehicle[:2])
-        # After an escape the grid keeps escape_margin_m more than the zones,
-        # but only the zones make an escape: the drone settles that far out,
-        # and an edge wobbling by less does not flip it to escaping again.
-        margin = cfg.escape_margin_m if full_horizon else 0.0
-        grid_discs = tuple(replace(d, radius_m=d.radius_m + margin) for d in discs) if margin > 0 else discs
+        discs = () if cfg.classic else sweep(zones, self.sweep_params, now, vehicle[:2])
+        margin = cfg.escape_margin_m if hysteresis else 0.0
+        grid_discs = _grown(discs, margin)
         t1 = tick() if tick else 0.0
 
         grid = self._window(vehicle, goal)
@@ -153,8 +151,9 @@ class Planner:
         t2 = tick() if tick else 0.0
 
         start = grid.world_to_cell(vehicle[0], vehicle[1])
-        if blocked[start] and discs and not full_horizon:
-            blocked = self._escape_blocked(grid, blocked, zones, now, vehicle)
+        inside = bool(discs) and (_inside_any(grid, discs, vehicle) if margin > 0 else bool(blocked[start]))
+        if inside:
+            blocked = self._escape_blocked(grid, blocked, zones, now, vehicle, margin)
         goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
         unreachable = False
@@ -171,7 +170,7 @@ class Planner:
             unreachable = True
         t3 = tick() if tick else 0.0
 
-        start_escaped = path.start_escaped and (grid_discs is discs or _inside_any(grid, discs, vehicle))
+        start_escaped = path.start_escaped and inside
         corners = smoothing.prune(_smoothing_grid(blocked, cost, path.cells), path.cells)
         ne = grid.cells_to_world(corners)
         ne[0] = vehicle[:2]
@@ -219,7 +218,7 @@ class Planner:
         return blocked, cost
 
     def _escape_blocked(self, grid: GridSpec, blocked: np.ndarray, zones: Sequence[AnimalZone],
-                        now: float, vehicle: tuple[float, float, float]) -> np.ndarray:
+                        now: float, vehicle: tuple[float, float, float], margin_m: float) -> np.ndarray:
         """The grid an escape is planned on: walking animals swept for all of
         max_horizon_s. The nearest way out of a short sweep is often past its
         end, along the animal's path and ahead of it (and a noisy velocity
@@ -227,7 +226,7 @@ class Planner:
         it is to the side, where the animal passes by."""
         if self.sweep_params.max_horizon_s <= self.sweep_params.horizon_s:
             return blocked
-        long_discs = sweep(zones, replace(self.sweep_params, full_horizon=True), now, vehicle[:2])
+        long_discs = _grown(sweep(zones, replace(self.sweep_params, full_horizon=True), now, vehicle[:2]), margin_m)
         centers, radii = _disc_cells(grid, long_discs)
         return inflation.stamp(grid.shape, centers, radii, self.config.footprint, out=blocked.copy())
 
@@ -306,6 +305,10 @@ def _disc_cells(grid: GridSpec, discs: Sequence[Disc]) -> tuple[np.ndarray, np.n
     # Centres far off the grid only matter for their on-grid part; clip to keep ints small.
     limit = 10 * max(grid.rows, grid.cols) + int(radii.max(initial=0))
     return np.column_stack((np.clip(rows, -limit, limit), np.clip(cols, -limit, limit))), radii
+
+
+def _grown(discs: tuple[Disc, ...], margin_m: float) -> tuple[Disc, ...]:
+    return tuple(replace(d, radius_m=d.radius_m + margin_m) for d in discs) if margin_m > 0 else discs
 
 
 def _inside_any(grid: GridSpec, discs: Sequence[Disc], vehicle: tuple[float, float, float]) -> bool:
