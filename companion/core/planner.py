@@ -152,8 +152,6 @@ class Planner:
 
         start = grid.world_to_cell(vehicle[0], vehicle[1])
         inside = bool(discs) and (_inside_any(grid, discs, vehicle) if margin > 0 else bool(blocked[start]))
-        if inside:
-            blocked = self._escape_blocked(grid, blocked, zones, now, vehicle, margin)
         goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
         unreachable = False
@@ -216,19 +214,6 @@ class Planner:
                 cost = inflation.cost_band(grid.shape, centers, radii,
                                            cfg.cost_band_m / grid.cell_m, cfg.cost_band_weight)
         return blocked, cost
-
-    def _escape_blocked(self, grid: GridSpec, blocked: np.ndarray, zones: Sequence[AnimalZone],
-                        now: float, vehicle: tuple[float, float, float], margin_m: float) -> np.ndarray:
-        """The grid an escape is planned on: walking animals swept for all of
-        max_horizon_s. The nearest way out of a short sweep is often past its
-        end, along the animal's path and ahead of it (and a noisy velocity
-        moves that end by tens of metres between plans); out of the long one
-        it is to the side, where the animal passes by."""
-        if self.sweep_params.max_horizon_s <= self.sweep_params.horizon_s:
-            return blocked
-        long_discs = _grown(sweep(zones, replace(self.sweep_params, full_horizon=True), now, vehicle[:2]), margin_m)
-        centers, radii = _disc_cells(grid, long_discs)
-        return inflation.stamp(grid.shape, centers, radii, self.config.footprint, out=blocked.copy())
 
     # --- the grid --------------------------------------------------------------
 

@@ -106,7 +106,6 @@ class SweepParams:
     stopping_m: float = 0.0          # v_cruise² / (2 a_max), computed by the planner
     drone_speed_m_s: float = 5.0     # to drop discs the drone cannot reach in time
     max_horizon_s: float = 0.0       # walking animals: swept while the drone could be near them, up to this
-    full_horizon: bool = False       # walking animals: swept for all of max_horizon_s (escape exits)
 
     def __post_init__(self) -> None:
         for name in ("horizon_s", "sigma_scale", "margin_m", "stopping_m", "max_horizon_s"):
@@ -210,12 +209,10 @@ def sweep_horizon_s(zone: AnimalZone, p: SweepParams) -> float:
     really walking (faster than MOVING_SIGMAS × its velocity sigma) as long
     as the drone needs to cross its caution ring at the approach speed —
     the drone is near it all that time (research §6(b)3: no interception) —
-    capped at `max_horizon_s` (all of it with `full_horizon`)."""
+    capped at `max_horizon_s`."""
     speed = math.hypot(zone.v_north_m_s, zone.v_east_m_s)
     if p.max_horizon_s <= p.horizon_s or speed <= max(MIN_MOVING_SPEED_M_S, MOVING_SIGMAS * zone.velocity_sigma_m_s):
         return p.horizon_s
-    if p.full_horizon:
-        return p.max_horizon_s
     crossing_s = 2.0 * zone.caution_m / min(zone.max_approach_speed_m_s, p.drone_speed_m_s)
     return min(max(p.horizon_s, crossing_s), p.max_horizon_s)
 

@@ -145,26 +145,6 @@ def test_animal_walking_at_the_drone_makes_the_plan_escape_the_shortest_way_out(
     assert clearance_after_escape(plan, 2.5, 0.5) >= 5.0
 
 
-def walker_config(**kw) -> PlannerConfig:
-    # Walking voles are swept for their caution-ring crossing (2 x 10 m / 1 m/s = 20 s), up to 60 s
-    return replace(EXACT, window_margin_m=60.0, max_horizon_s=60.0, horizon_s=5.0, **kw)
-
-
-def test_an_animal_walking_at_the_drone_is_escaped_to_the_side_it_passes_not_ahead_of_it():
-    # Given a vole 21 m north walking south at 1 m/s straight at the drone: its short (20 s) sweep ends
-    # just past the drone, so the nearest way out of that is south, ahead of the vole
-    walker = vole(21.0, 0.5, vn=-1.0)
-
-    # When a path is planned to a goal behind the drone's current spot
-    plan = planner(walker_config(), speed_m_s=1.0).plan((0.5, 0.5, ALT), (0.5, 0.5, ALT), [walker])
-
-    # Then it escapes sideways, out of the vole's long sweep, where the vole walks past
-    assert plan.start_escaped
-    first_free = next(c for c in plan.cells if not plan.blocked[tuple(c)])
-    n, e = plan.grid.cell_to_world(*first_free)
-    assert abs(e - 0.5) > abs(n - 0.5)
-
-
 def test_with_hysteresis_a_drone_just_outside_a_zone_is_led_further_out_not_escaping():
     # Given a standing vole whose 5 m keep-out (+ the grid's pad) the drone is just outside
     still = vole(0.5, 0.5)
