@@ -1,5 +1,5 @@
 """What a sweep's records say: Wilson 95 % intervals and one summary row per
-(family, config), written as OUT/summary.md.
+(family, config), written as OUT/summary.md with a chart of the rates (OUT/rates.png).
 
 The Wilson score interval is used because sweeps are small and rates sit
 near 0 or 1, where the normal approximation gives nonsense (0 of n: [0, 0]).
@@ -15,8 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from companion.reports.rates_chart import Panel, Rate, rates_chart
+
 Z_95 = 1.959963984540054
 SUMMARY_FILE = "summary.md"
+CHART_FILE = "rates.png"
 
 
 @dataclass(frozen=True)
@@ -132,6 +135,18 @@ def summary_markdown(rows: list[Summary]) -> str:
 
 
 def write_summary(records: Iterable[dict[str, Any]], out_dir: str | Path) -> Path:
+    """OUT/summary.md, and OUT/rates.png (completion and disturbed-flight
+    rates with their intervals) linked from it."""
+    rows = summarize(records)
     path = Path(out_dir) / SUMMARY_FILE
-    path.write_text(summary_markdown(summarize(records)))
+    chart = ""
+    if rows:
+        rates_chart([Panel("completion", [Rate(s.family, s.config, s.completed / s.flights, s.completion.low,
+                                                s.completion.high) for s in rows]),
+                     Panel("flights disturbing an animal",
+                           [Rate(s.family, s.config, s.disturbed_flights / s.flights, s.disturbed.low,
+                                 s.disturbed.high) for s in rows])],
+                    Path(out_dir) / CHART_FILE, title=f"{sum(s.flights for s in rows)} flights")
+        chart = f"\n![completion and disturbed-flight rates]({CHART_FILE})\n"
+    path.write_text(summary_markdown(rows) + chart)
     return path

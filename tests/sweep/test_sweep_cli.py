@@ -59,6 +59,7 @@ def test_a_tiny_sweep_stores_every_flight_once(tmp_path):
         (1, "classic"), (1, "ours"), (2, "classic"), (2, "ours")]
     assert all(r["family"] == "tiny" and r["disturbances"] == 0 and r["flight_time_s"] > 0 for r in records)
     assert "| tiny | ours | 2 |" in (tmp_path / "summary.md").read_text()
+    assert (tmp_path / "rates.png").stat().st_size > 0 and "rates.png" in (tmp_path / "summary.md").read_text()
     # When run again
     second = run_sweep([TINY], [1, 2], ["ours", "classic"], tmp_path, workers=1, time_limit_s=30.0)
     # Then nothing is flown and nothing added
