@@ -4,6 +4,9 @@ end-to-end sweep on a one-worker local Dask cluster that a rerun leaves alone.""
 from __future__ import annotations
 
 import json
+import os
+import signal
+import threading
 from pathlib import Path
 
 import pytest
@@ -71,3 +74,41 @@ def test_two_family_files_of_one_name_are_refused(tmp_path):
     twin = tmp_path / "twin.yaml"
     twin.write_text(TINY.read_text())          # same `name: tiny`
     assert main(["sweep", str(TINY), str(twin), "--out", str(tmp_path / "out")]) == 2
+
+
+# What a flight's record may differ in from run to run: wall-clock timings.
+TIMING_FIELDS = ("wall_s", "plan_p99_ms")
+
+
+def _results(out_dir: Path) -> dict[tuple, dict]:
+    records = [json.loads(line) for line in (out_dir / "results.jsonl").read_text().splitlines()]
+    return {(r["family"], r["seed"], r["config"]): {k: v for k, v in r.items() if k not in TIMING_FIELDS}
+            for r in records}
+
+
+def test_two_workers_give_the_same_results_as_one_and_a_killed_worker_costs_no_flight(tmp_path):
+    from distributed import Client, LocalCluster
+
+    # Given the tiny family swept on one worker
+    seeds, configs = [1, 2, 3], ["ours", "classic"]
+    run_sweep([TINY], seeds, configs, tmp_path / "one", workers=1, time_limit_s=20.0)
+
+    # When the same sweep runs on two workers, one of which is killed once the first flight has landed
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
+            Client(cluster) as client:
+        out = tmp_path / "two"
+        results = out / "results.jsonl"
+        done: list = []
+        sweep = threading.Thread(target=lambda: done.append(
+            run_sweep([TINY], seeds, configs, out, client=client, time_limit_s=20.0)))
+        sweep.start()
+        while sweep.is_alive() and not (results.exists() and results.read_text().strip()):
+            sweep.join(0.05)
+        pids = client.run(os.getpid)
+        os.kill(pids[sorted(pids)[0]], signal.SIGKILL)       # no shutdown at all: its running flight is lost
+        sweep.join(120)
+
+    # Then it completes with every flight once, and every record is identical to the one-worker sweep's
+    assert done and done[0].failed == 0
+    assert len(results.read_text().splitlines()) == len(seeds) * len(configs)
+    assert _results(out) == _results(tmp_path / "one")
