@@ -159,6 +159,7 @@ class PlannerConfig:
     sigma_scale: float = 2.0
     max_decel_m_s2: float = 2.0
     group_link_m: float = 30.0
+    ring_speed_cost: bool = True      # caution rings cost their slow flight: the search minimises time
     cost_band: bool = False
     cost_band_m: float = 30.0
     cost_band_weight: float = 2.0

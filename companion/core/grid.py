@@ -87,6 +87,16 @@ class GridSpec:
     def clamp_cell(self, row: int, col: int) -> tuple[int, int]:
         return min(max(row, 0), self.rows - 1), min(max(col, 0), self.cols - 1)
 
+    def disc_cells(self, discs_m: np.ndarray, pad_cells: float) -> tuple[np.ndarray, np.ndarray]:
+        """Integer centre cells (may be off the grid) and radii in cells
+        (rounded up, + pad_cells) of N×3 discs (north_m, east_m, radius_m)."""
+        rows = np.floor((discs_m[:, 0] - self.origin_north_m) / self.cell_m).astype(np.int64)
+        cols = np.floor((discs_m[:, 1] - self.origin_east_m) / self.cell_m).astype(np.int64)
+        radii = np.ceil(discs_m[:, 2] / self.cell_m + pad_cells).astype(np.int64)
+        # Centres far off the grid only matter for their on-grid part; clip to keep ints small.
+        limit = 10 * max(self.rows, self.cols) + int(radii.max(initial=0))
+        return np.column_stack((np.clip(rows, -limit, limit), np.clip(cols, -limit, limit))), radii
+
     def empty(self) -> np.ndarray:
         """An all-free boolean occupancy array of this grid's shape."""
         return np.zeros(self.shape, dtype=bool)

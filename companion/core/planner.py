@@ -55,6 +55,7 @@ from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig
 from companion.core.errors import InvalidInput, NoPath
 from companion.core.grid import GridSpec
 from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, sweep
+from companion.core.ring_cost import ring_time_cost
 from companion.core.search import astar
 from companion.core.species import SpeciesTable
 from companion.core.tracks import PredictedAnimal
@@ -98,13 +99,15 @@ class Planner:
 
     def __init__(self, config: PlannerConfig, species: SpeciesTable, *,
                  geofence: GeofenceConfig | None = None, cruise_speed_m_s: float = 5.0,
-                 decel_m_s2: float | None = None, clock: Callable[[], float] | None = None) -> None:
+                 decel_m_s2: float | None = None, clock: Callable[[], float] | None = None,
+                 ring_speed_fraction: float = 1.0) -> None:
         if not (math.isfinite(cruise_speed_m_s) and cruise_speed_m_s > 0):
             raise InvalidInput("cruise_speed_m_s", cruise_speed_m_s, "must be > 0")
         self.config = config
         self.species = species
         self.geofence = geofence if geofence is not None and geofence.enabled else None
         self.cruise_speed_m_s = cruise_speed_m_s
+        self.ring_speed_fraction = ring_speed_fraction     # guidance flies rings at this x approach speed
         self.clock = clock
         self.sweep_params = SweepParams(
             horizon_s=config.horizon_s, sigma_scale=config.sigma_scale, margin_m=config.margin_m,
@@ -117,7 +120,8 @@ class Planner:
         # The vehicle brakes no harder than guidance commands it to.
         decel = min(config.planner.max_decel_m_s2, config.guidance.max_accel_m_s2)
         return cls(config.planner, species, geofence=config.guidance.geofence,
-                   cruise_speed_m_s=config.cruise_speed_m_s, decel_m_s2=decel, clock=clock)
+                   cruise_speed_m_s=config.cruise_speed_m_s, decel_m_s2=decel, clock=clock,
+                   ring_speed_fraction=config.guidance.approach_speed_fraction)
 
     # --- the plan --------------------------------------------------------------
 
@@ -201,7 +205,9 @@ class Planner:
 
     def _blocked(self, grid: GridSpec, static_zones: Sequence[StaticZone], zones: Sequence[AnimalZone],
                  discs: Sequence[Disc], now: float) -> tuple[np.ndarray, np.ndarray | None]:
-        """The blocked grid (fence, static zones, animals) and the optional cost band."""
+        """The blocked grid (fence, static zones, animals) and the cost layer:
+        the optional cost band and the caution rings' slow flight
+        (companion.core.ring_cost), whichever costs more."""
         cfg = self.config
         blocked = self._static_blocked(grid, static_zones)
         cost = None
@@ -213,6 +219,11 @@ class Planner:
             if cfg.cost_band and cfg.cost_band_m > 0 and cfg.cost_band_weight > 0:
                 cost = inflation.cost_band(grid.shape, centers, radii,
                                            cfg.cost_band_m / grid.cell_m, cfg.cost_band_weight)
+            if cfg.ring_speed_cost:
+                rings = ring_time_cost(grid, discs, zones, cruise_speed_m_s=self.cruise_speed_m_s,
+                                       speed_fraction=self.ring_speed_fraction, pad_cells=GEOMETRY_PAD_CELLS)
+                if rings is not None:
+                    cost = rings if cost is None else np.maximum(cost, rings)
         return blocked, cost
 
     # --- the grid --------------------------------------------------------------
@@ -284,12 +295,7 @@ def _point(name: str, value: Sequence[float]) -> tuple[float, float, float]:
 def _disc_cells(grid: GridSpec, discs: Sequence[Disc]) -> tuple[np.ndarray, np.ndarray]:
     """Integer centre cells (may be off the grid) and radii in cells of discs."""
     arr = np.array([[d.north_m, d.east_m, d.radius_m] for d in discs], dtype=float)
-    rows = np.floor((arr[:, 0] - grid.origin_north_m) / grid.cell_m).astype(np.int64)
-    cols = np.floor((arr[:, 1] - grid.origin_east_m) / grid.cell_m).astype(np.int64)
-    radii = np.ceil(arr[:, 2] / grid.cell_m + GEOMETRY_PAD_CELLS).astype(np.int64)
-    # Centres far off the grid only matter for their on-grid part; clip to keep ints small.
-    limit = 10 * max(grid.rows, grid.cols) + int(radii.max(initial=0))
-    return np.column_stack((np.clip(rows, -limit, limit), np.clip(cols, -limit, limit))), radii
+    return grid.disc_cells(arr, GEOMETRY_PAD_CELLS)
 
 
 def _grown(discs: tuple[Disc, ...], margin_m: float) -> tuple[Disc, ...]:

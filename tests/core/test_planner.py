@@ -160,6 +160,22 @@ def test_with_hysteresis_a_drone_just_outside_a_zone_is_led_further_out_not_esca
     assert math.hypot(end[0] - 0.5, end[1] - 0.5) >= 5.0 + 6.0
 
 
+def test_a_slow_caution_ring_is_flown_round_when_that_is_quicker_than_crawling_through_it():
+    # Given a standing vole on the straight line (keep-out 5 m, caution ring 10 m at its 2 m/s approach
+    # speed) and a drone cruising at 10 m/s: hugging the keep-out means ~25 m at 2 m/s inside the ring
+    still = vole(0.5, 20.5)
+    route = dict(vehicle_ned=(0.5, 0.5, ALT), goal_ned=(0.5, 40.5, ALT), predicted_animals=[still])
+
+    # When planned with the rings' slow flight in the cost, and without it
+    timed = planner(replace(EXACT, window_margin_m=30.0), speed_m_s=10.0).plan(**route)
+    shortest = planner(replace(EXACT, window_margin_m=30.0, ring_speed_cost=False), speed_m_s=10.0).plan(**route)
+
+    # Then the timed path keeps outside the caution ring, where the shortest one cuts through it
+    assert clearance(timed, 0.5, 20.5) >= VOLE.caution_radius_m
+    assert clearance(shortest, 0.5, 20.5) < VOLE.caution_radius_m
+    assert timed.length_m > shortest.length_m
+
+
 def clearance_after_escape(plan, north, east) -> float:
     """Clearance of the plan's legs after it has left the blocked cells."""
     k = next(i for i, c in enumerate(plan.cells) if not plan.blocked[tuple(c)])

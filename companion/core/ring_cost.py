@@ -1,0 +1,52 @@
+"""Speed is part of the plan: caution rings as regions of slow flight, in the search's cost.
+
+    cost = ring_time_cost(grid, discs, zones, cruise_speed_m_s=5.0, speed_fraction=0.7)
+
+Inside an animal's caution ring the drone flies at most `speed_fraction` ×
+the species' approach speed (companion.core.guidance, research
+§6(b)3); elsewhere at cruise. The search's cost layer
+(companion.core.search: a move into cell c costs its length × (1 + cost[c]))
+then measures time: a cell inside a ring costs cruise / ring speed times
+its length, so the route trades a detour outside the ring against a slow
+crossing explicitly — hugging a standing herd's keep-out at 1.4 m/s for
+300 m loses to going round its ring at cruise. Every cost is >= 0, so the
+octile heuristic stays admissible and the search optimal in time.
+
+Each swept keep-out disc (companion.core.prediction) carries its ring: the
+disc's radius with the keep-out replaced by the caution radius (the sigmas,
+stopping distance and margin stay), which covers guidance's own ring
+(caution + margin + sigmas). Overlapping rings take the slowest speed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from companion.core import inflation
+from companion.core.grid import GridSpec
+from companion.core.prediction import AnimalZone, Disc
+
+
+def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone], *,
+                   cruise_speed_m_s: float, speed_fraction: float, pad_cells: float) -> np.ndarray | None:
+    """The cost layer of the rings slower than cruise (None: no ring is)."""
+    by_key = {z.key: z for z in zones}
+    rings: dict[float, list[Disc]] = {}
+    for d in discs:
+        z = by_key.get(d.key)
+        if z is None:
+            continue
+        speed = z.max_approach_speed_m_s * speed_fraction
+        if 0 < speed < cruise_speed_m_s:
+            ring = Disc(d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m, d.time_s, d.key)
+            rings.setdefault(cruise_speed_m_s / speed - 1.0, []).append(ring)
+    if not rings:
+        return None
+    cost = np.zeros(grid.shape, dtype=np.float32)
+    for value, ring_discs in sorted(rings.items()):          # slowest last: it wins where rings overlap
+        arr = np.array([[d.north_m, d.east_m, d.radius_m] for d in ring_discs], dtype=float)
+        centers, radii = grid.disc_cells(arr, pad_cells)
+        cost[inflation.stamp(grid.shape, centers, radii, "disk")] = value
+    return cost
