@@ -9,7 +9,9 @@ Top-level keys (counts first, so the companion's demo report can merge them):
 `disturbances` / `protocol_events` / `failsafes` (counts), `flight_time_s`,
 `sim_time_s`, `animals` (per animal: minimum 3-D and horizontal distance vs
 its alert radius), `events` (`disturbances`, `protocol`, `failsafes` lists),
-`path` (distance flown, max altitude, bounding box, decimated track).
+`path` (distance flown, max altitude, bounding box, take-off time, landing
+time: the last touchdown, only when the vehicle ended on the ground and
+disarmed after flying, else None; decimated track).
 """
 
 from __future__ import annotations
@@ -48,13 +50,18 @@ class ReportBuilder:
         self._distance_m = 0.0
         self._airborne_s = 0.0
         self._takeoff_t_s: float | None = None
-        self._landing_t_s: float | None = None
+        self._touchdown_t_s: float | None = None     # the last touchdown after flying
         self._was_airborne = False
+        self._landed = False                          # on the ground and disarmed after flying
         self._max_alt_m = -math.inf
         self._box = [math.inf, -math.inf, math.inf, -math.inf]   # north min/max, east min/max
 
-    def sample(self, t_s: float, drone_ned: Sequence[float], airborne: bool) -> None:
-        """One physics step of the vehicle's true state (`airborne`: not landed)."""
+    def sample(self, t_s: float, drone_ned: Sequence[float], airborne: bool, armed: bool | None = None) -> None:
+        """One physics step of the vehicle's true state (`airborne`: not on
+        the ground; `armed`: the autopilot's, None when not known: then
+        armed exactly while airborne). The flight has landed once the vehicle
+        is on the ground and disarmed after having flown; a touchdown while
+        still armed, or a take-off after it, is not a landing."""
         n, e, d = float(drone_ned[0]), float(drone_ned[1]), float(drone_ned[2])
         last = self._last
         if last is None:
@@ -66,7 +73,11 @@ class ReportBuilder:
         if airborne and not self._was_airborne and self._takeoff_t_s is None:
             self._takeoff_t_s = t_s
         if self._was_airborne and not airborne:
-            self._landing_t_s = t_s
+            self._touchdown_t_s = t_s
+        if airborne:
+            self._touchdown_t_s = None
+        self._landed = (self._touchdown_t_s is not None and not airborne
+                        and not (airborne if armed is None else armed))
         self._was_airborne = bool(airborne)
         self._last = (t_s, n, e, d)
         if -d > self._max_alt_m:
@@ -111,7 +122,7 @@ class ReportBuilder:
                 "north_min_m": _num(self._box[0]), "north_max_m": _num(self._box[1]),
                 "east_min_m": _num(self._box[2]), "east_max_m": _num(self._box[3])},
             "takeoff_t_s": self._takeoff_t_s,
-            "landing_t_s": self._landing_t_s,
+            "landing_t_s": self._touchdown_t_s if self._landed else None,     # None: never landed
             "track_interval_s": self._interval_s,
             "track_columns": ["t_s", "north_m", "east_m", "down_m"],
             "track": list(self._track) + ([[round(last[0], 3), round(last[1], 2), round(last[2], 2),

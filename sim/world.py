@@ -337,7 +337,7 @@ class World:
             animals.advance(now, drone)
             # positions only if the judge looks (it skips most steps far from every animal)
             self.judge.step(now, drone, state[3:6], animals.positions)
-        self.report.sample(now, drone, not state.on_ground)
+        self.report.sample(now, drone, not state.on_ground, armed)
         if self.detector is not None and has_animals:
             observations = self.detector.update(now, drone, animals)
             if observations:

@@ -142,9 +142,9 @@ def world_pipe(world: World, drop_telemetry: Callable[[float], bool] | None = No
 
 
 def _settled(world: World) -> bool:
-    """Landed and disarmed, or holding in the air."""
-    logic = world.autopilot.logic
-    return (not logic.armed) or world.state.on_ground
+    """Disarmed: landed (the report's landing needs the disarm after the
+    touchdown), or never armed."""
+    return not world.autopilot.logic.armed
 
 
 def flight_report(world: World, node: Node) -> dict:

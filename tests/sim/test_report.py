@@ -155,3 +155,29 @@ def test_an_empty_report_is_still_valid_json(species, tmp_path):
     assert data["flight_time_s"] == 0.0 and data["disturbances"] == 0
     assert data["animals"][0]["min_distance_m"] is None          # never measured
     assert data["path"]["track"] == [] and data["path"]["bounding_box"] is None
+
+
+def landing_of(samples):
+    """`path.landing_t_s` after (airborne, armed) samples one second apart."""
+    report = ReportBuilder(Judge([], [], load_species()))
+    for t, (airborne, armed) in enumerate(samples):
+        report.sample(float(t), (0.0, 0.0, -10.0 if airborne else 0.0), airborne, armed)
+    return report.to_dict()["path"]["landing_t_s"]
+
+
+GROUND, ARMED_ON_GROUND, FLYING = (False, False), (False, True), (True, True)
+
+
+@pytest.mark.parametrize("samples, landing", [
+    ([GROUND, ARMED_ON_GROUND, FLYING, FLYING], None),                        # still in the air
+    ([GROUND, FLYING, ARMED_ON_GROUND, FLYING, FLYING], None),                # touch and go
+    ([GROUND, FLYING, FLYING, ARMED_ON_GROUND, ARMED_ON_GROUND], None),       # down, not yet disarmed
+    ([GROUND, ARMED_ON_GROUND, GROUND], None),                                # never flew
+    ([GROUND, FLYING, FLYING, ARMED_ON_GROUND, GROUND], 3.0),                 # landed and disarmed
+    ([GROUND, FLYING, ARMED_ON_GROUND, FLYING, ARMED_ON_GROUND, GROUND], 4.0),  # the last touchdown counts
+])
+def test_landing_time_is_set_only_once_on_the_ground_and_disarmed_after_flying(samples, landing):
+    # Given a flight sampled as (airborne, armed) once a second
+    # When its report is read
+    # Then the landing time is the last touchdown when it ended down and disarmed, else None
+    assert landing_of(samples) == landing
