@@ -111,9 +111,9 @@ def _replay_files(args, record: Path, scenario, base) -> dict:
 
 def _truth(world) -> str:
     """Ground truth so far: the animal closest to its keep-out, disturbances."""
-    closest = [c for c in world.judge.closest() if math.isfinite(c.min_distance_m)]
+    closest = [c for c in world.judge.closest() if math.isfinite(c.min_horizontal_m)]
     if not closest:
         return f"truth: disturbances {len(world.judge.disturbances())}"
-    c = min(closest, key=lambda c: c.min_distance_m - c.alert_radius_m)
-    return (f"truth: {c.animal_id} {c.min_distance_m:.0f} m vs {c.alert_radius_m:.0f} m, "
+    c = min(closest, key=lambda c: c.min_horizontal_m - c.alert_radius_m)     # horizontal, as judged
+    return (f"truth: {c.animal_id} {c.min_horizontal_m:.0f} m vs {c.alert_radius_m:.0f} m, "
             f"disturbances {len(world.judge.disturbances())}")

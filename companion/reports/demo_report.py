@@ -7,8 +7,9 @@ report plus the companion's part (companion.reports.flight_monitor).
 
 Top-level keys (the SITL's report keys stay as they are): `mission_complete`
 (bool), `disturbances` and `protocol_events` (counts, ground truth),
-`flight_time_s`, `animals` (per animal: minimum 3-D distance vs its keep-out,
-ground truth), `planning_latency_ms` (p50 / p99 / max / count of the
+`flight_time_s`, `animals` (per animal: minimum horizontal and 3-D distance
+vs its keep-out, ground truth; the summary table leads with the horizontal
+one, which the judge decides on), `planning_latency_ms` (p50 / p99 / max / count of the
 companion's replans, wall clock), `setpoint_rate_hz` (achieved during the
 mission), `safety_events` (the companion's safety decisions as announced),
 and `companion` (everything else the companion knows, including the map
@@ -94,11 +95,13 @@ def summary_table(report: dict) -> str:
     animals = report.get("animals") or []
     if animals:
         lines.append("")
-        lines.append(f"  {'animal':<14} {'species':<18} {'closest m':>9} {'keep-out m':>10} {'margin m':>9}  disturbed")
+        lines.append(f"  {'animal':<14} {'species':<18} {'horizontal m':>12} {'keep-out m':>10} {'margin m':>9}"
+                     f" {'3-D m':>7}  disturbed")
         for a in animals:
             lines.append(f"  {str(a.get('id')):<14} {str(a.get('species')):<18} "
-                         f"{_fmt(a.get('min_distance_m'), '9.1f')} {_fmt(a.get('alert_radius_m'), '10.1f')} "
-                         f"{_fmt(a.get('margin_m'), '9.1f')}  {a.get('disturbances', 0)}")
+                         f"{_fmt(a.get('min_horizontal_m'), '12.1f')} {_fmt(a.get('alert_radius_m'), '10.1f')} "
+                         f"{_fmt(_horizontal_margin_m(a), '9.1f')} {_fmt(a.get('min_distance_m'), '7.1f')}"
+                         f"  {a.get('disturbances', 0)}")
     return "\n".join(lines)
 
 
@@ -175,6 +178,15 @@ def _reasons(events: list[dict]) -> str:
     for e in events:
         counts[e.get("reason", "?")] = counts.get(e.get("reason", "?"), 0) + 1
     return ("  (" + ", ".join(f"{k} x{v}" for k, v in sorted(counts.items())) + ")") if counts else ""
+
+
+def _horizontal_margin_m(animal: dict) -> float | None:
+    """Closest horizontal distance minus the keep-out: the judge's test
+    (sim.judge: a disturbance is inside the horizontal alert radius, below
+    the species' minimum altitude), so a negative margin with 0 disturbed
+    means an allowed overflight, never a slant distance that looked safe."""
+    h, radius = animal.get("min_horizontal_m"), animal.get("alert_radius_m")
+    return None if h is None or radius is None else h - radius
 
 
 def _fmt(value, spec: str) -> str:

@@ -232,8 +232,8 @@ def test_a_bad_scenario_fails_with_the_file_named(tmp_path, capsys):
 def test_summary_table_shows_outcome_and_one_row_per_animal():
     sim = {"scenario": "s", "flavor": "px4", "disturbances": 1, "protocol_events": 0, "failsafes": 0,
            "flight_time_s": 12.5,
-           "animals": [{"id": "a-1", "species": "geese", "min_distance_m": 250.0, "alert_radius_m": 300.0,
-                        "margin_m": -50.0, "disturbances": 1}]}
+           "animals": [{"id": "a-1", "species": "geese", "min_distance_m": 250.0, "min_horizontal_m": 250.0,
+                        "alert_radius_m": 300.0, "margin_m": -50.0, "disturbances": 1}]}
     companion = {"mission_complete": False, "planning_latency_ms": {"p50": 1.0, "p99": 2.0, "count": 3},
                  "setpoint_rate_hz": 19.9, "waypoints_reached": 1, "waypoints_total": 2,
                  "safety_events": [{"time_s": 1.0, "reason": "no_path", "text": "No path"}]}
@@ -242,6 +242,23 @@ def test_summary_table_shows_outcome_and_one_row_per_animal():
     text = summary_table(report)
     assert "classic" in text and "mission complete   NO" in text and "no_path x1" in text
     assert "a-1" in text and "-50.0" in text
+
+
+def test_summary_table_gives_the_horizontal_closest_distance_the_judge_decides_on():
+    # Given an animal passed 99.0 m away horizontally, 40 m above: 106.9 m slant, inside its 100 m keep-out
+    sim = {"disturbances": 1, "animals": [{
+        "id": "elephant-1", "species": "african_elephant", "alert_radius_m": 100.0,
+        "min_horizontal_m": 99.0, "min_distance_m": 106.9, "margin_m": 6.9, "disturbances": 1}]}
+    report = build_report(sim, {"mission_complete": True}, mode="lockstep")
+
+    # When the summary table is printed
+    header, row = summary_table(report).splitlines()[-2:]
+
+    # Then its closest column is the horizontal distance, its margin negative as the disturbance says,
+    # and the slant distance is the column named 3-D
+    columns = header.split()
+    assert columns[2:] == ["horizontal", "m", "keep-out", "m", "margin", "m", "3-D", "m", "disturbed"]
+    assert row.split()[2:] == ["99.0", "100.0", "-1.0", "106.9", "1"]
 
 
 def test_the_default_demo_flies_two_processes_over_udp():
