@@ -237,8 +237,8 @@ def run_udp(args: argparse.Namespace) -> int:
         with open(sim_log, "wb") as sim_err:
             sim = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=sim_err)
             state["sim"] = sim
-            print(f"demo: SITL ({flavor}, {args.speed:g}x) -> udp 127.0.0.1:{port} -> companion "
-                  f"(pid {sim.pid}); recording to {record or 'nothing'}", file=sys.stderr)
+            print(banner(flavor, args.speed, port, sim_pid=sim.pid, companion_pid=os.getpid(), record=record),
+                  file=sys.stderr)
             try:
                 daemon.run(duration_s=limit_s + 30.0)
             finally:
@@ -259,6 +259,14 @@ def run_udp(args: argparse.Namespace) -> int:
     if replay:
         print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
     return demo_exit_code(report, classic=args.classic)
+
+
+def banner(flavor: str, speed: float, port: int, *, sim_pid: int, companion_pid: int,
+           record: Path | None) -> str:
+    """The UDP demo's first line: each process with its own pid (the SITL is
+    the subprocess, the companion this process)."""
+    return (f"demo: SITL ({flavor}, {speed:g}x, pid {sim_pid}) -> udp 127.0.0.1:{port} -> companion "
+            f"(pid {companion_pid}); recording to {record or 'nothing'}")
 
 
 def _flight_config(base: CompanionConfig, mission: MissionConfig, *, classic: bool,

@@ -296,3 +296,15 @@ def test_a_scenario_waypoint_outside_the_geofence_is_refused_before_flight(tmp_p
 def test_the_demo_exit_code_is_0_only_for_a_completed_undisturbing_mission(complete, disturbances, classic, code):
     from companion.reports.demo_report import demo_exit_code
     assert demo_exit_code({"mission_complete": complete, "disturbances": disturbances}, classic=classic) == code
+
+
+def test_the_udp_banner_names_each_process_by_its_own_pid():
+    from companion.app.demo import banner
+
+    # Given the SITL subprocess's pid and the companion's (this process)
+    # When the UDP demo's banner is formatted
+    text = banner("px4", 8.0, 14555, sim_pid=4242, companion_pid=1717, record=Path("out/demo.tlog"))
+
+    # Then the SITL carries its pid and the companion its own
+    assert text == ("demo: SITL (px4, 8x, pid 4242) -> udp 127.0.0.1:14555 -> companion (pid 1717); "
+                    "recording to out/demo.tlog")
