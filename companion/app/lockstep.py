@@ -46,6 +46,7 @@ class LockstepResult:
     sim_time_s: float
     wall_time_s: float
     report: dict = field(default_factory=dict)
+    interrupted: bool = False      # Ctrl-C ended the flight early (fly(interruptible=True))
 
     @property
     def mission_complete(self) -> bool:
@@ -74,7 +75,8 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         param_overrides: dict[str, float] | None = None,
         progress: Callable[[World, Node], None] | None = None,
         timing_clock: Callable[[], float] | None = None,
-        species: SpeciesTable | None = None, hold_after_complete_s: float | None = None) -> LockstepResult:
+        species: SpeciesTable | None = None, hold_after_complete_s: float | None = None,
+        interruptible: bool = False) -> LockstepResult:
     """Fly `scenario` with the companion until its mission is over (DONE and
     landed or holding, or STOPPED) or the time limit. `world_hook(world,
     node)` runs every companion tick, between receiving and ticking (tests
@@ -85,7 +87,11 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     table the caller already loaded with `config` (else read from its species_file).
     `hold_after_complete_s`: a `hold` final action keeps station this long
     after the survey, not until the time limit (sweeps: the flight's record
-    is about the survey, and hours of station keeping would dilute its rates)."""
+    is about the survey, and hours of station keeping would dilute its rates).
+    `interruptible`: Ctrl-C (KeyboardInterrupt, from a hook or the user) ends
+    the flight where it is, with the .tlog closed and the partial report
+    (`"interrupted": true`) returned; otherwise it propagates (sweeps: an
+    interrupted flight is not a flight to record)."""
     if species is None:
         species = load_species(config.species_file if config else None)
     world = World.from_scenario(scenario, flavor, species_table=species, epoch_s=EPOCH_S,
@@ -113,15 +119,21 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
 
     tick_s = max(1, round(COMPANION_TICK_S / world.dt)) * world.dt     # whole physics steps
     started = time.perf_counter()
+    interrupted = False
     try:
         if world.now < limit:
             driver.run(lambda: companion_time(world.now), wait_s=tick_s, done=done, wait_first=True,
                        after_pass=(lambda _now: progress(world, node)) if progress else None)
+    except KeyboardInterrupt:
+        if not interruptible:
+            raise
+        interrupted = True
+        log.warning("interrupted (Ctrl-C) at sim %.1f s: the flight ends here", world.now)
     finally:
         if recorder is not None:
             recorder.close()
-    result = LockstepResult(world, node, world.now, time.perf_counter() - started)
-    result.report = flight_report(world, node)
+    result = LockstepResult(world, node, world.now, time.perf_counter() - started, interrupted=interrupted)
+    result.report = flight_report(world, node, interrupted=interrupted)
     return result
 
 
@@ -147,10 +159,12 @@ def _settled(world: World) -> bool:
     return not world.autopilot.logic.armed
 
 
-def flight_report(world: World, node: Node) -> dict:
-    """The SITL's ground-truth report plus what the companion knows."""
+def flight_report(world: World, node: Node, *, interrupted: bool = False) -> dict:
+    """The SITL's ground-truth report plus what the companion knows
+    (`interrupted`: Ctrl-C ended the flight early)."""
     report = world.report_dict()
     report["mission_complete"] = node.mission is not None and node.mission.done
+    report["interrupted"] = interrupted
     report["companion"] = {
         "phase": node.phase.value,
         "waypoints_reached": node.mission.index if node.mission else 0,

@@ -10,8 +10,10 @@ last line is the `companion replay` command that regenerates every setpoint
 (it names the base config file itself when that already is the flown one).
 Returns 0 when the mission completed without a disturbance, 1 when it did
 not complete or (not --classic) an animal was disturbed; bad input raises
-a CompanionError (the CLI's exit code 2), Ctrl-C a KeyboardInterrupt (130)
-after the tlog is closed.
+a CompanionError (the CLI's exit code 2). Ctrl-C during the flight ends it
+there: the tlog is closed, and the partial report (`"interrupted": true`),
+map and summary (INTERRUPTED) are written as at the end; the exit code
+follows the same rule (an interrupted mission did not complete: 1).
 """
 
 from __future__ import annotations
@@ -65,19 +67,20 @@ def fly_lockstep(args: argparse.Namespace, record: Path | None) -> int:
     with _errors_only_unless(getattr(args, "verbose", 0)):
         result = fly(scenario, args.flavor, config, species=species, classic=args.classic,
                      time_limit_s=args.time_limit, record_to=record, progress=progress,
-                     timing_clock=time.perf_counter)
+                     timing_clock=time.perf_counter, interruptible=True)
     replay = {}
     if record is not None:
         replay = _replay_files(args, record, scenario, config)
     report = build_report(result.report, monitor.companion_part(), mode="lockstep",
-                          scenario_file=str(args.scenario), classic=args.classic,
+                          interrupted=result.interrupted, scenario_file=str(args.scenario), classic=args.classic,
                           wall_time_s=round(result.wall_time_s, 2),
                           speed_x=round(result.sim_time_s / max(result.wall_time_s, 1e-9), 1), **replay)
     write_report(report, args.report)
     draw_map(report, args.png)
     print(summary_table(report))
     print(f"  report {args.report}, map {args.png}"
-          f"  ({result.sim_time_s:.0f} s sim in {result.wall_time_s:.1f} s wall)")
+          f"  ({result.sim_time_s:.0f} s sim in {result.wall_time_s:.1f} s wall"
+          f"{', interrupted' if result.interrupted else ''})")
     if replay:
         print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
     return demo_exit_code(report, classic=args.classic)

@@ -6,7 +6,8 @@ report plus the companion's part (companion.reports.flight_monitor).
     draw_map(report, "out/demo_map.png")
 
 Top-level keys (the SITL's report keys stay as they are): `mission_complete`
-(bool), `disturbances` and `protocol_events` (counts, ground truth),
+(bool), `interrupted` (bool: Ctrl-C ended the flight early; report, map and
+tlog then hold the flight up to that moment), `disturbances` and `protocol_events` (counts, ground truth),
 `flight_time_s`, `animals` (per animal: minimum horizontal and 3-D distance
 vs its keep-out, ground truth; the summary table leads with the horizontal
 one, which the judge decides on), `planning_latency_ms` (p50 / p99 / max / count of the
@@ -47,12 +48,14 @@ CAUTION_LEGEND: tuple[int, int, int] = (190, 190, 190)
 SPECIES_COLORS = [(200, 60, 40), (140, 80, 20), (120, 40, 160), (20, 130, 130), (200, 120, 0)]
 
 
-def build_report(sim_report: dict, companion: dict, **extra: Any) -> dict:
+def build_report(sim_report: dict, companion: dict, *, interrupted: bool | None = None, **extra: Any) -> dict:
     """The SITL's report with the companion's part merged in; `extra` (mode,
-    scenario file, speed, ...) goes under `demo`."""
+    scenario file, speed, ...) goes under `demo`. `interrupted` (Ctrl-C
+    ended the flight early; default: what the SITL's report says)."""
     report = dict(sim_report)
     report.pop("companion", None)
     report["mission_complete"] = bool(companion.get("mission_complete"))
+    report["interrupted"] = bool(sim_report.get("interrupted") if interrupted is None else interrupted)
     report["planning_latency_ms"] = companion.get("planning_latency_ms")
     report["setpoint_rate_hz"] = companion.get("setpoint_rate_hz")
     report["safety_events"] = list(companion.get("safety_events", ()))
@@ -79,6 +82,8 @@ def summary_table(report: dict) -> str:
     classic = " (classic A*, n = 0)" if demo.get("classic") else ""
     lines = [
         f"demo {report.get('scenario', '')} / {report.get('flavor', '')} / {mode}{classic}",
+        *(["  INTERRUPTED        Ctrl-C ended the flight early: this is the partial flight"]
+          if report.get("interrupted") else []),
         f"  mission complete   {'yes' if report.get('mission_complete') else 'NO'}"
         f"  ({comp.get('waypoints_reached', 0)}/{comp.get('waypoints_total', 0)} waypoints,"
         f" phase {comp.get('phase', '?')})",

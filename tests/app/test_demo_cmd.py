@@ -180,30 +180,42 @@ def test_no_record_writes_no_tlog(tmp_path):
     assert "replay_command" not in json.loads((tmp_path / "r.json").read_text())["demo"]
 
 
-def test_ctrl_c_during_a_lockstep_demo_exits_130_without_a_traceback_and_leaves_a_closed_tlog(
+def test_ctrl_c_during_a_lockstep_demo_writes_the_partial_report_map_and_tlog_and_exits_1(
         tmp_path, monkeypatch, capsys):
     import logging
 
     from companion.mavlink.tlog import read_tlog
     from companion.reports.flight_monitor import FlightMonitor
 
+    # Given a lockstep demo in which the user presses Ctrl-C 1 s of sim time in
     observed = []
     observe = FlightMonitor.observe
 
     def interrupted_after_a_second(self, node, now):
         observed.append(now)
-        if len(observed) == 50:                  # 1 s of sim time: the user presses Ctrl-C
+        if len(observed) == 50:
             raise KeyboardInterrupt
         return observe(self, node, now)
 
     monkeypatch.setattr(FlightMonitor, "observe", interrupted_after_a_second)
     level = logging.getLogger().level
-    tlog = tmp_path / "f.tlog"
-    assert main(["demo", "--lockstep", "--scenario", str(SHORT), "--record", str(tlog),
-                 "--report", str(tmp_path / "r.json"), "--png", str(tmp_path / "m.png")]) == 130
-    assert "Traceback" not in capsys.readouterr().err
+    tlog, report, png = tmp_path / "f.tlog", tmp_path / "r.json", tmp_path / "m.png"
+
+    # When it runs
+    code = main(["demo", "--lockstep", "--scenario", str(SHORT), "--record", str(tlog),
+                 "--report", str(report), "--png", str(png)])
+
+    # Then it exits 1 (an interrupted mission did not complete) without a traceback, saying it was interrupted
+    out, err = capsys.readouterr()
+    assert code == 1 and "Traceback" not in err
+    assert "INTERRUPTED" in out and "interrupted)" in out
+    # And the partial report, map and tlog are written as at the end of a flight
+    data = json.loads(report.read_text())
+    assert data["interrupted"] is True and data["mission_complete"] is False
+    assert data["sim_time_s"] == pytest.approx(1.0, abs=0.1)
+    assert png.stat().st_size > 0
     assert any(m.get_type() == "HEARTBEAT" for _, m in read_tlog(tlog))     # flushed and closed
-    assert logging.getLogger().level == level and not (tmp_path / "r.json").exists()
+    assert logging.getLogger().level == level
 
 
 def test_flown_config_reads_back_equal_with_zones_and_geodetic_waypoints(tmp_path):
