@@ -31,7 +31,11 @@ part) and the map PNG, and prints a summary table. `--classic` plans with
 n = 0 (the paper's classic A*): animals get disturbed, which is the paper's
 point. Exit code 0 when the mission completed and no animal was disturbed,
 1 when it did not complete or (except with --classic, expected to disturb)
-an animal was disturbed, 2 for bad input.
+an animal was disturbed, 2 for bad input. Ctrl-C mid-flight (either way)
+ends the flight there: the report (`"interrupted": true`), map and tlog are
+written as at the end, the summary says INTERRUPTED, and the exit code
+follows the same rule (the mission did not complete: 1); over UDP the SITL
+gets the Ctrl-C too (one process group) and writes its report on the way out.
 
 Every MAVLink packet in and out is recorded to `--record F.tlog` (default
 demo.tlog beside the report: out/demo.tlog), either way: lockstep records
@@ -57,6 +61,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from companion.app.lockstep_demo import fly_lockstep
@@ -85,8 +90,11 @@ HELP = "fly the demo scenario (SITL + companion over UDP loopback, or --lockstep
 EXIT_CODES = """exit codes:
   0  the mission completed and no animal was disturbed
   1  the mission did not complete, or an animal was disturbed (not with --classic:
-     the n = 0 baseline is expected to disturb; then only completion counts)
-  2  bad input: scenario, config, arguments"""
+     the n = 0 baseline is expected to disturb; then only completion counts).
+     Ctrl-C mid-flight ends it there, writes the partial report ("interrupted": true),
+     map and tlog, and exits by this rule: an interrupted mission did not complete
+  2  bad input: scenario, config, arguments
+  130  Ctrl-C before the flight began or while its results were being written"""
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_SCENARIO = ROOT / "configs" / "scenarios" / "default.yaml"
 DEFAULT_SPEED = 8.0           # x real time over UDP (see the module docstring)
@@ -216,7 +224,7 @@ def run_udp(args: argparse.Namespace) -> int:
         if wall >= state["next_poll"]:
             state["next_poll"] = wall + 0.5
             sim = state["sim"]
-            if sim is not None and sim.poll() is not None:
+            if sim is not None and sim.poll() is not None and not daemon.interrupted:   # Ctrl-C: both stop
                 log.error("the SITL process exited (code %s)", sim.returncode)
                 daemon.request_stop()
             if node.heartbeat is None and wall - started > SIM_START_TIMEOUT_S:
@@ -227,38 +235,64 @@ def run_udp(args: argparse.Namespace) -> int:
     daemon = Daemon(config, species, autopilot=f"udpin:127.0.0.1:{port}", detectors=(),
                     log_dir=log_dir, speed=args.speed, observer=observer, exit_when_done=True,
                     signing_key=loaded.signing_key)
-    with tempfile.TemporaryDirectory(prefix="demo-sim-") as tmp:
-        sim_report = Path(tmp) / "sim_report.json"
-        sim_log = Path(tmp) / "sim.log"
-        cmd = [sys.executable, "-m", "sim", "--scenario", str(args.scenario), "--flavor", flavor,
-               "--speed", f"{args.speed:g}", "--endpoint", f"udpout:127.0.0.1:{port}",
-               "--report", str(sim_report), "--duration", f"{limit_s:g}", "--log-level", "WARNING"]
-        started = time.monotonic()
-        with open(sim_log, "wb") as sim_err:
-            sim = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=sim_err)
-            state["sim"] = sim
-            print(banner(flavor, args.speed, port, sim_pid=sim.pid, companion_pid=os.getpid(), record=record),
-                  file=sys.stderr)
-            try:
-                daemon.run(duration_s=limit_s + 30.0)
-            finally:
-                _stop(sim)
-        wall_s = time.monotonic() - started
-        if not sim_report.exists():
-            text = sim_log.read_text(errors="replace").strip()
-            raise InvalidInput("sim", " ".join(cmd), f"the SITL wrote no report: {text[-500:] or 'no output'}")
-        ground_truth = json.loads(sim_report.read_text())
+    cmd = [sys.executable, "-m", "sim", "--scenario", str(args.scenario), "--flavor", flavor,
+           "--speed", f"{args.speed:g}", "--endpoint", f"udpout:127.0.0.1:{port}",
+           "--duration", f"{limit_s:g}", "--log-level", "WARNING"]
+    started = time.monotonic()
+    flown = _fly_with_sitl(daemon, cmd, state, limit_s, lambda sim_pid: banner(
+        flavor, args.speed, port, sim_pid=sim_pid, companion_pid=os.getpid(), record=record))
+    wall_s = time.monotonic() - started
     replay = _keep_recording(daemon, record, config, base, args)
-    report = build_report(ground_truth, monitor.companion_part(), mode="udp", speed_x=args.speed,
+    report = build_report(flown.ground_truth, monitor.companion_part(), interrupted=flown.interrupted,
+                          mode="udp", speed_x=args.speed,
                           scenario_file=str(args.scenario), classic=args.classic, wall_time_s=round(wall_s, 2),
                           udp_port=port, loop_latency_ms=_latency_ms(daemon), **replay)
     write_report(report, args.report)
     draw_map(report, args.png)
     print(summary_table(report))
-    print(f"  report {args.report}, map {args.png}  ({wall_s:.1f} s wall)")
+    print(f"  report {args.report}, map {args.png}  ({wall_s:.1f} s wall"
+          f"{', interrupted' if flown.interrupted else ''})")
     if replay:
         print(f"  tlog {record}; replay it (identical setpoints expected):\n    {replay['replay_command']}")
     return demo_exit_code(report, classic=args.classic)
+
+
+@dataclasses.dataclass(frozen=True)
+class SitlFlight:
+    ground_truth: dict      # the SITL's report ({} when Ctrl-C left none)
+    interrupted: bool       # Ctrl-C (SIGINT) ended the flight early
+
+
+def _fly_with_sitl(daemon: Daemon, cmd: list[str], state: dict, limit_s: float,
+                   announce: Callable[[int], str]) -> SitlFlight:
+    """Start the SITL (`cmd` plus its report path; `announce(its pid)` the
+    line printed then), run the daemon against
+    it, stop it and read its report. Ctrl-C reaches both processes (one
+    process group): the daemon stops cleanly on its SIGINT handler (or here,
+    outside its window), the SITL writes its report on its own."""
+    interrupted = False
+    with tempfile.TemporaryDirectory(prefix="demo-sim-") as tmp:
+        sim_report = Path(tmp) / "sim_report.json"
+        sim_log = Path(tmp) / "sim.log"
+        cmd = [*cmd, "--report", str(sim_report)]
+        with open(sim_log, "wb") as sim_err:
+            sim = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=sim_err)
+            state["sim"] = sim
+            print(announce(sim.pid), file=sys.stderr)
+            try:
+                daemon.run(duration_s=limit_s + 30.0)
+            except KeyboardInterrupt:         # outside the daemon's own SIGINT handler
+                daemon.shutdown()
+                interrupted = True
+            finally:
+                interrupted = _stop(sim) or interrupted
+        interrupted = interrupted or daemon.interrupted
+        if not sim_report.exists():
+            if interrupted:
+                return SitlFlight({}, True)
+            text = sim_log.read_text(errors="replace").strip()
+            raise InvalidInput("sim", " ".join(cmd), f"the SITL wrote no report: {text[-500:] or 'no output'}")
+        return SitlFlight(json.loads(sim_report.read_text()), interrupted)
 
 
 def banner(flavor: str, speed: float, port: int, *, sim_pid: int, companion_pid: int,
@@ -293,15 +327,18 @@ def _keep_recording(daemon: Daemon, record: Path | None, config: CompanionConfig
             "replay_command": replay_command(record, args.config if config == base else written)}
 
 
-def _stop(proc: subprocess.Popen) -> None:
-    """SIGTERM the SITL (it writes its report on the way out), then wait."""
+def _stop(proc: subprocess.Popen) -> bool:
+    """SIGTERM the SITL (it writes its report on the way out), then wait.
+    True when Ctrl-C came meanwhile (the SITL is then killed)."""
     if proc.poll() is None:
         proc.send_signal(signal.SIGTERM)
     try:
         proc.wait(SIM_STOP_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
+    except (subprocess.TimeoutExpired, KeyboardInterrupt) as exc:
         proc.kill()
         proc.wait()
+        return isinstance(exc, KeyboardInterrupt)
+    return False
 
 
 def _latency_ms(daemon: Daemon) -> dict:

@@ -174,6 +174,11 @@ class Daemon:
         if signum is not None:
             self._stop_signal = signal.Signals(signum).name
 
+    @property
+    def interrupted(self) -> bool:
+        """Stopped by SIGINT (Ctrl-C), not by SIGTERM, the API or the end."""
+        return self._stop_signal == "SIGINT"
+
     def run(self, duration_s: float | None = None) -> int:
         """Serve until SIGTERM/SIGINT, `duration_s` (of the daemon's clock), or,
         with `exit_when_done`, the end of the mission. Returns the exit code
@@ -197,7 +202,8 @@ class Daemon:
                             running=lambda: not self._stop_requested, after_pass=self._after_pass)
         finally:
             if self._stop_signal:
-                log.warning("%s received: stopping", self._stop_signal)
+                log.warning("%s received: stopping%s", self._stop_signal,
+                            " (interrupted)" if self.interrupted else "")
             self.shutdown()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)

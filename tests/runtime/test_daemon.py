@@ -6,6 +6,7 @@ and a few real loops over UDP against the SITL (sim.server in a thread, at
 
 import collections
 import math
+import signal
 import socket
 import threading
 import time
@@ -161,6 +162,28 @@ def test_when_stop_is_requested_it_shuts_down_tells_the_operator_and_closes_link
     assert logged[-1].get_type() == "STATUSTEXT" and logged[-1].text == texts[-1]
     assert daemon.recorder.records == len(logged)
     daemon.shutdown()                             # twice is fine
+
+
+@pytest.mark.parametrize("signum, interrupted", [(signal.SIGINT, True), (signal.SIGTERM, False), (None, False)])
+def test_a_stop_by_ctrl_c_is_told_apart_as_interrupted_and_stops_as_cleanly(tmp_path, signum, interrupted, caplog):
+    # Given a daemon waiting for the pilot, stopped by SIGINT (Ctrl-C), SIGTERM or the API
+    clock = FakeClock()
+    px4 = FakeAutopilot(clock)
+
+    def observer(node, now):
+        if node.phase is Phase.WAIT_PILOT:
+            daemon.request_stop(signum)
+
+    daemon = Daemon(survey_config(), load_species(), autopilot=px4.pipe, detectors=(), clock=clock,
+                    log_dir=str(tmp_path), observer=observer)
+
+    # When it runs
+    code = daemon.run(duration_s=60.0)
+
+    # Then only Ctrl-C counts as interrupted (and the log says so); each stops cleanly, the log closed
+    assert daemon.interrupted is interrupted and code == 0 and px4.pipe.closed
+    assert ("(interrupted)" in caplog.text) is interrupted
+    assert [m for _, m in read_tlog(next(tmp_path.glob("*.tlog")))][-1].get_type() == "STATUSTEXT"
 
 
 def test_the_log_holds_each_pass_inbound_first_then_what_its_tick_sent_at_the_same_time(tmp_path):
