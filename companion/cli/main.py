@@ -45,7 +45,9 @@ EXIT_CODES = """exit codes (each COMMAND --help says what they mean for it):
   0  ok
   1  the mission failed or animals were disturbed (not with demo --classic, a baseline
      expected to disturb); no path; a replay that does not match
-  2  bad input: config, scenario, log, connection string or arguments (one line names it)"""
+  2  bad input: config, scenario, log, connection string or arguments (one line names it)
+  130  interrupted (Ctrl-C) outside a flight; a flight (demo, run) interrupted mid-mission
+       stops cleanly, writes what it writes at the end, and exits 1: it did not complete"""
 
 
 def build_parser() -> argparse.ArgumentParser:

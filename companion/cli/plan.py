@@ -35,7 +35,8 @@ HELP = "plan a path for a YAML scenario, or check a MovingAI benchmark (.map + .
 EXIT_CODES = """exit codes:
   0  a path was found (every benchmark problem matched its optimal length)
   1  no path (start or goal blocked, no path), or a benchmark mismatch
-  2  bad input: scenario, map, arguments"""
+  2  bad input: scenario, map, arguments
+  130  interrupted (Ctrl-C)"""
 RELATIVE_TOLERANCE = 1e-6
 
 

@@ -42,7 +42,8 @@ HELP = "replay a flight log (tlog, DataFlash, ULog) against an overlay of animal
 EXIT_CODES = """exit codes:
   0  replayed: no overlay animal disturbed, and our own tlog's setpoints regenerated identically
   1  the flown track disturbed an overlay animal, or the core replay failed (setpoints differ)
-  2  bad input: unreadable log, config, overlay or arguments"""
+  2  bad input: unreadable log, config, overlay or arguments
+  130  interrupted (Ctrl-C)"""
 PROGRESS_DELAY_S = 2.0
 
 

@@ -44,9 +44,10 @@ log = logging.getLogger(__name__)
 HELP = "run the companion daemon against an autopilot (PX4 or ArduPilot) over MAVLink"
 EXIT_CODES = """exit codes:
   0  stopped with the mission completed, or before any mission began (an idle service)
-  1  a mission was started and not completed (the pilot took over, a stop or
-     --duration came mid-survey)
-  2  bad input: config (file and key named), connection string, port in use, arguments"""
+  1  a mission was started and not completed (the pilot took over, a stop,
+     Ctrl-C or --duration came mid-survey; Ctrl-C and SIGTERM stop cleanly)
+  2  bad input: config (file and key named), connection string, port in use, arguments
+  130  Ctrl-C before the daemon was running (loading the config, opening links)"""
 LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR")
 
 

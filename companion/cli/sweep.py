@@ -20,7 +20,8 @@ HELP = "fly scenario families over many seeds and planner configs (Dask), result
 EXIT_CODES = """exit codes:
   0  every flight ran and is on file (disturbances are results in summary.md, not failures)
   1  a flight raised even after its retries
-  2  bad input: family files, seeds, configs, arguments"""
+  2  bad input: family files, seeds, configs, arguments
+  130  interrupted (Ctrl-C); the flights already on file stay there"""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -37,7 +37,8 @@ HELP = "reproduce the paper's Figs. 8-10 and Table 1 (n = 0, 1, 2 on its 14x10 m
 EXIT_CODES = """exit codes:
   0  reproduced (figures written, table printed)
   1  a plan failed (no path on the paper's map)
-  2  bad input: arguments"""
+  2  bad input: arguments
+  130  interrupted (Ctrl-C)"""
 PAPER_SCENARIO = Path(__file__).resolve().parents[2] / "configs" / "plans" / "paper_14x10.yaml"
 PAPER_SECONDS = {0: 3.687, 1: 4.566, 2: 7.829}        # Table 1 (MATLAB 2023a)
 FIGURES = {0: "fig8_n0.png", 1: "fig9_n1.png", 2: "fig10_n2.png"}

@@ -192,7 +192,8 @@ def test_every_subcommand_help_ends_with_its_exit_codes(command, capsys):
         main([command, "--help"])
     text = capsys.readouterr().out
     epilog = text[text.index("exit codes:"):]
-    assert [line.split()[0] for line in epilog.splitlines()[1:] if line[:3].strip().isdigit()] == ["0", "1", "2"]
+    assert [line.split()[0] for line in epilog.splitlines()[1:] if line[:3].strip().isdigit()] == ["0", "1", "2",
+                                                                                                  "130"]
 
 
 def test_top_level_help_and_the_readme_document_the_exit_codes(capsys):
@@ -202,3 +203,17 @@ def test_top_level_help_and_the_readme_document_the_exit_codes(capsys):
     assert "exit codes" in capsys.readouterr().out
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     assert "### Exit codes" in readme and "| 1 | the mission failed or animals were disturbed" in readme
+
+
+def test_ctrl_c_outside_a_flight_exits_130_without_a_traceback(monkeypatch, capsys):
+    import companion.cli.plan as plan
+
+    # Given a command the user interrupts (Ctrl-C) while it works
+    def interrupted(_args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plan, "run", interrupted)
+
+    # When it runs, then it exits 130, the shell's code for SIGINT, and prints no traceback
+    assert main(["plan"]) == 130
+    assert "Traceback" not in capsys.readouterr().err
