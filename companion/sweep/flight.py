@@ -13,8 +13,11 @@ no way to fix n (it follows from each species' keep-out), so "paper1" /
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import time
 from collections import Counter
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -50,12 +53,27 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
 
     # The draw's own limit (it grows with the survey); `time_limit_s` only caps it.
     limit = mapping["time_limit_s"] if time_limit_s is None else min(time_limit_s, mapping["time_limit_s"])
-    result = fly(scenario, mapping["flavor"], loaded.config, species=loaded.species, classic=classic,
-                 time_limit_s=limit, progress=collect, timing_clock=time.perf_counter,
-                 hold_after_complete_s=HOLD_AFTER_COMPLETE_S)
+    with _quiet_companion_log():
+        result = fly(scenario, mapping["flavor"], loaded.config, species=loaded.species, classic=classic,
+                     time_limit_s=limit, progress=collect, timing_clock=time.perf_counter,
+                     hold_after_complete_s=HOLD_AFTER_COMPLETE_S)
     braking_s = mapping["mission"]["cruise_speed_m_s"] / loaded.config.guidance.max_accel_m_s2
     return flight_record(family.name, seed, config_name, result.report, plan_ms,
                          wall_s=time.perf_counter() - started, braking_s=braking_s)
+
+
+@contextlib.contextmanager
+def _quiet_companion_log() -> Iterator[None]:
+    """Only the companion's errors while a flight runs: a Dask worker has no
+    log handler, so Python's last-resort one would print every safety
+    announcement under the progress bar; the record carries what matters."""
+    logger = logging.getLogger("companion")
+    level = logger.level
+    logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
 
 
 MISSION_COMPLETE_TEXT = "Companion: mission complete"     # companion.core.node's STATUSTEXT
