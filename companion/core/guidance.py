@@ -203,9 +203,7 @@ class Guidance:
         in_caution_ring, ring_cap = near.in_caution_ring, near.ring_cap_m_s
         if in_caution_ring:
             self._ring = (now, near.inside_cap_m_s)
-        elif not ring_caps:
-            pass
-        elif self._ring is not None and 0.0 <= now - self._ring[0] <= self.config.ring_memory_s:
+        elif ring_caps and self._ring is not None and 0.0 <= now - self._ring[0] <= self.config.ring_memory_s:
             in_caution_ring = True
             ring_cap = min(ring_cap, self._ring[1])
             if self._ring[1] < speed:

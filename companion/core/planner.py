@@ -155,7 +155,8 @@ class Planner:
         t2 = tick() if tick else 0.0
 
         start = grid.world_to_cell(vehicle[0], vehicle[1])
-        inside = bool(discs) and (_inside_any(grid, discs, vehicle) if margin > 0 else bool(blocked[start]))
+        # With the hysteresis band the grid says too much: ask the zones themselves.
+        inside = _inside_any(grid, discs, vehicle) if margin > 0 else bool(blocked[start])
         goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
         unreachable = False
