@@ -65,6 +65,12 @@ def test_a_typo_is_named_with_the_file_and_the_dotted_key(tmp_path, text, key):
 @pytest.mark.parametrize("text,key,words", [
     ("stream:\n  setpoint_rate_hz: 4\n", "stream.setpoint_rate_hz", f">= {MIN_SETPOINT_RATE_HZ}"),
     ("planner:\n  cell_m: 0\n", "planner.cell_m", "> 0"),
+    ("planner:\n  escape_margin_m: -1\n", "planner.escape_margin_m", ">= 0"),
+    ("planner:\n  escape_commit_s: .nan\n", "planner.escape_commit_s", "finite"),
+    ("planner:\n  ring_speed_cost: 1\n", "planner.ring_speed_cost", "true or false"),
+    ("safety:\n  keepout_emergency_s: 0\n", "safety.keepout_emergency_s", "> 0"),
+    ("tracks:\n  velocity_smoothing_s: -4\n", "tracks.velocity_smoothing_s", ">= 0"),
+    ("tracks:\n  velocity_reset_sigmas: 0\n", "tracks.velocity_reset_sigmas", "> 0"),
     ("planner:\n  cell_m: fine\n", "planner.cell_m", "number"),
     ("planner:\n  classic: 1\n", "planner.classic", "true or false"),
     ("planner:\n  footprint: square\n", "planner.footprint", "disk"),
