@@ -2,6 +2,7 @@
 
     sim [--scenario S.yaml] [--flavor px4|ardupilot] [--speed K]
         [--endpoint CONN ...] [--report FILE] [--duration S] [--param NAME=VALUE ...]
+        [--pace-companion] [--clock-file FILE]
 
 Defaults: configs/scenarios/default.yaml, the scenario's flavor, real time,
 udpout:127.0.0.1:14540 (companion, PX4 'onboard' streams) and
@@ -10,7 +11,11 @@ scenario's time limit. On exit it writes the JSON report to --report (if
 given) and prints a one-line summary. Exit code 0, 1 when an animal was
 disturbed, 2 for bad input (EXIT_CODES). MAVLink time_boot_ms is sim time; the
 detector's ANIMAL_TRACK time_usec is UNIX time (start wall clock + sim time),
-as wildlife.xml defines it.
+as wildlife.xml defines it. With --clock-file the sim time of every step is
+published there (sim.clock_file) and the epoch is the file's; with
+--pace-companion --speed is a ceiling (sim.server: the SITL waits for a
+companion that falls behind). The report's "realtime" says what pace was
+achieved.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import sys
 import time
 
 from companion.core.errors import CompanionError, InvalidInput
+from sim.clock_file import ClockPublisher
 from sim.scenario import default_scenario_path, load_scenario
 from sim.server import DEFAULT_ENDPOINTS, SimServer, parse_endpoint
 from sim.world import World
@@ -45,6 +51,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default: the scenario's time_limit_s)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="override an autopilot parameter, e.g. COM_OBL_RC_ACT=5")
+    p.add_argument("--pace-companion", action="store_true",
+                   help="wait for a companion whose setpoint stream falls behind, and slow down rather than "
+                        "burst when descheduled: --speed becomes a ceiling (what `companion demo` uses)")
+    p.add_argument("--clock-file", metavar="FILE", help="publish sim time into this clock file (made by "
+                   "sim.clock_file.create; its epoch is the detector's) for a companion to read")
     p.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"))
     return p
 
@@ -93,10 +104,13 @@ def main(argv: list[str] | None = None) -> int:
         endpoints = [parse_endpoint(text) for text in (args.endpoint or DEFAULT_ENDPOINTS)]
         # ANIMAL_TRACK.time_usec is UNIX time (wildlife.xml): the detector's clock
         # is the wall clock at start plus sim time (time_boot_ms stays sim time)
+        publisher = ClockPublisher(args.clock_file) if args.clock_file else None
         world = World.from_scenario(scenario, args.flavor, param_overrides=_params(args.param),
-                                    epoch_s=time.time())
+                                    epoch_s=publisher.epoch_s if publisher else time.time())
         duration = args.duration if args.duration is not None else scenario.time_limit_s
-        server = SimServer(world, endpoints, speed=args.speed, duration_s=duration)
+        server = SimServer(world, endpoints, speed=args.speed, duration_s=duration,
+                           pace_companion=args.pace_companion,
+                           publish=publisher.publish if publisher else None)
     except (CompanionError, ValueError, KeyError, OSError) as err:
         print(f"sim: {err}", file=sys.stderr)
         return 2
@@ -104,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     server.run()
     report = world.report_dict()
     if args.report:
-        world.write_report(args.report)
+        world.write_report(args.report, extra={"realtime": server.realtime()})
         log.info("report written to %s", args.report)
     summary = {key: report.get(key) for key in ("disturbances", "protocol_events", "failsafes",
                                                  "flight_time_s", "sim_time_s")}

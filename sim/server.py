@@ -19,6 +19,16 @@ loop steps the world whenever sim time is due, sends each step's bytes as one
 datagram per endpoint, and waits for input in select() between steps, so it
 idles when nothing is due. SIGINT and SIGTERM stop it after the current step;
 the report is then written.
+
+Paced (`pace_companion`, `sim --pace-companion`, what `companion demo`
+asks for): K x is a ceiling, not a promise. The SITL waits for a companion
+that streams setpoints while in command (PX4 OFFBOARD, ArduPilot GUIDED,
+armed) and falls behind (sim.pacing has the rule), and it slows rather than
+bursting to catch up when it is itself descheduled. With the clock shared
+(sim.clock_file) neither side's deadlines expire because the machine is
+busy; a companion silent for a second of wall time is let go (the
+autopilot's offboard-loss failsafe then fires, as it would on a vehicle).
+`realtime()` reports the pace achieved and the waits.
 """
 
 from __future__ import annotations
@@ -34,6 +44,7 @@ from dataclasses import dataclass
 
 from companion.core.connection import parse_connection
 from companion.core.errors import LinkError
+from sim.pacing import CompanionPacer
 from sim.world import World
 
 log = logging.getLogger(__name__)
@@ -41,6 +52,8 @@ log = logging.getLogger(__name__)
 DEFAULT_ENDPOINTS = ("udpout:127.0.0.1:14540", "udpout:127.0.0.1:14550")
 GCS_PORT = 14550
 MAX_DATAGRAM = 65535
+PACE_POLL_S = 0.002      # wall s: how often a waiting SITL looks again
+MAX_LAG_S = 0.1          # sim s: behind schedule by more, the SITL slows instead of bursting
 
 
 @dataclass(frozen=True)
@@ -129,14 +142,19 @@ class SimServer:
     """Runs `world` at `speed` x real time on the given endpoints."""
 
     def __init__(self, world: World, endpoints: list[EndpointSpec], speed: float = 1.0,
-                 duration_s: float | None = None, clock=time.monotonic):
+                 duration_s: float | None = None, clock=time.monotonic, *,
+                 pace_companion: bool = False, publish=None):
         if not (speed > 0 and math.isfinite(speed)):
             raise ValueError(f"speed must be a positive number, got {speed!r}")
         self.world = world
         self.speed = float(speed)
         self.duration_s = duration_s
         self.clock = clock
+        self.pacer = CompanionPacer() if pace_companion else None
+        self.publish = publish          # publish(sim_s) after every step (sim.clock_file)
         self.stopping = False
+        self.slowdowns = 0
+        self._wall_s = self._sim_s = 0.0
         self._endpoints: list[_UdpEndpoint] = []
         try:
             for spec in endpoints:
@@ -164,31 +182,74 @@ class SimServer:
 
     def run(self) -> None:
         world = self.world
-        start_wall = self.clock()
-        start_sim = world.now
-        log.info("sim running %s at %gx on %s", world.flavor, self.speed,
-                 ", ".join(ep.spec.text for ep in self._endpoints))
+        first_wall = start_wall = self.clock()
+        first_sim = start_sim = world.now
+        log.info("sim running %s at %gx on %s%s", world.flavor, self.speed,
+                 ", ".join(ep.spec.text for ep in self._endpoints),
+                 ", pacing the companion" if self.pacer else "")
+        if self.publish is not None:
+            self.publish(world.now)
         try:
             while not self.stopping:
                 if self.duration_s is not None and world.now >= self.duration_s - 1e-9:
                     break
-                due_sim = start_sim + (self.clock() - start_wall) * self.speed
+                wall = self.clock()
+                due_sim = start_sim + (wall - start_wall) * self.speed
+                if self.pacer is not None and due_sim - world.now > MAX_LAG_S:
+                    # Behind (descheduled, or waiting): slow down, never burst to catch up.
+                    self.slowdowns += 1
+                    start_wall, start_sim = wall, world.now
+                    due_sim = world.now + world.dt
                 stepped = 0
+                waiting = False
                 while world.now + world.dt <= due_sim + 1e-9 and not self.stopping and stepped < 1000:
                     self._receive(0.0)
+                    waiting = self._companion_behind()
+                    if waiting:
+                        break
                     world.step()
+                    if self.publish is not None:
+                        self.publish(world.now)
                     self._flush()
                     stepped += 1
                     if self.duration_s is not None and world.now >= self.duration_s - 1e-9:
                         break
+                if waiting:     # time stands still until the setpoint comes
+                    self._receive(PACE_POLL_S)
+                    start_wall, start_sim = self.clock(), world.now
+                    continue
                 wait_wall = (world.now + world.dt - due_sim) / self.speed
                 self._receive(max(0.0, min(wait_wall, 0.05)))
         finally:
             self._flush()
             self.close()
-            wall = max(self.clock() - start_wall, 1e-9)
-            log.info("sim stopped at t=%.2f s after %d steps (%.1fx real time, asked %gx)",
-                     world.now, world.steps, (world.now - start_sim) / wall, self.speed)
+            self._wall_s = max(self.clock() - first_wall, 1e-9)
+            self._sim_s = world.now - first_sim
+            log.info("sim stopped at t=%.2f s after %d steps (%.1fx real time, asked %gx%s)",
+                     world.now, world.steps, self._sim_s / self._wall_s, self.speed,
+                     f"; waited for the companion {self.pacer.waits} times, {self.pacer.waited_wall_s:.1f} s"
+                     if self.pacer else "")
+
+    def _companion_behind(self) -> bool:
+        world = self.world
+        pacer = self.pacer
+        if pacer is None:
+            return False
+        gave_up = pacer.given_up
+        wait = pacer.must_wait(world.now, world.last_setpoint_s, world.companion_in_command(), self.clock())
+        if pacer.given_up > gave_up:
+            log.warning("t=%.2f s: no setpoint for %.1f s of wall time: the companion is gone, not slow; "
+                        "the sim runs on", world.now, pacer.give_up_wall_s)
+        return wait
+
+    def realtime(self) -> dict:
+        """The pace achieved (after `run`): for the report."""
+        pacer = self.pacer
+        return {"speed_asked_x": self.speed, "speed_achieved_x": round(self._sim_s / max(self._wall_s, 1e-9), 2),
+                "wall_s": round(self._wall_s, 2), "paced": pacer is not None,
+                "waits_for_companion": pacer.waits if pacer else 0,
+                "waited_wall_s": round(pacer.waited_wall_s, 2) if pacer else 0.0,
+                "companion_given_up": pacer.given_up if pacer else 0, "slowdowns": self.slowdowns}
 
     def _receive(self, timeout: float) -> None:
         for key, _ in self._selector.select(timeout):

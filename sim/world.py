@@ -44,6 +44,7 @@ from companion.mavlink import dialect
 from companion.mavlink.codec import Codec
 from companion.mavlink.outbound import observation_to_animal_track
 from sim.autopilot.autopilot import Autopilot
+from sim.autopilot.modes import Mode
 from sim.autopilot.params import params_for
 from sim.autopilot.streams import Fields, Outgoing
 from sim.detector import Detector
@@ -62,6 +63,7 @@ log = logging.getLogger(__name__)
 
 DEFAULT_PHYSICS_HZ = 250.0
 DEFAULT_LOGIC_HZ = 50.0
+SETPOINT_MESSAGES = frozenset({"SET_POSITION_TARGET_LOCAL_NED", "SET_POSITION_TARGET_GLOBAL_INT"})
 
 
 _HEADER_V2 = struct.Struct("<BBBBBBBHB")
@@ -209,6 +211,13 @@ class World:
         # ANIMAL_TRACK.time_usec is UNIX time (wildlife.xml): the detector's
         # clock is `epoch_s` + sim time, synchronised with whoever shares it.
         self.epoch_s = float(epoch_s)
+        self.last_setpoint_s: float | None = None    # sim time the last external setpoint came
+
+    def companion_in_command(self) -> bool:
+        """Armed in the mode an external setpoint stream flies (PX4 OFFBOARD,
+        ArduPilot GUIDED): the SITL server's pacing waits only then."""
+        logic = self.autopilot.logic
+        return logic.armed and logic.mode in (Mode.OFFBOARD, Mode.GUIDED)
 
     @classmethod
     def from_scenario(cls, scenario, flavor: str | None = None, *, species_table=None,
@@ -247,6 +256,8 @@ class World:
         for msg in messages:
             if msg.get_srcSystem() == self.system_id and msg.get_srcComponent() in ep.encoders:
                 continue   # our own echo (a broadcast link can loop back)
+            if msg.get_type() in SETPOINT_MESSAGES:
+                self.last_setpoint_s = self.now
             self._send(self.autopilot.handle(msg, self.now, from_endpoint))
         return len(messages)
 
@@ -384,9 +395,11 @@ class World:
                              "armed": self.autopilot.logic.armed, "counters": self.counters()}
         return data
 
-    def write_report(self, path) -> None:
+    def write_report(self, path, extra: dict | None = None) -> None:
+        """The JSON report, with `extra` keys (the server's pace) added."""
         import json
         from pathlib import Path
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.report_dict(), indent=2, allow_nan=False, default=str) + "\n")
+        data = {**self.report_dict(), **(extra or {})}
+        path.write_text(json.dumps(data, indent=2, allow_nan=False, default=str) + "\n")

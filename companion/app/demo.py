@@ -8,20 +8,25 @@ Two ways to fly, the same node and the same MAVLink bytes:
 
 * `--udp` (the default): two processes over UDP loopback, as on a vehicle:
   the SITL (`python -m sim`, a subprocess sending to a free local port at
-  K x real time, default 8) and the companion (companion.runtime.daemon.Daemon in
-  this process, the daemon `companion run` starts, its clock also at K x).
-  The default scenario (~640 s of flight) takes about 85 s.
+  up to K x real time, default 8) and the companion (companion.runtime.daemon.Daemon in
+  this process, the daemon `companion run` starts). The default scenario
+  (~640 s of flight) takes about 95 s on an idle machine.
 * `--lockstep`: the SITL and the companion stepped together in this process
   through an in-memory byte pipe (companion.app.lockstep_demo): as fast as
   the CPU allows (~35 s), deterministic, no wall-clock deadlines.
 
-Over UDP both processes keep wall-clock deadlines: the companion replans
-after each setpoint has gone out (Node.replan_if_due), so a plan never
-delays the stream, but at K x each wall millisecond is K ms of sim time.
-8 x keeps the stream at ~20 Hz of companion time with margin on a loaded
-2-core machine (measured: 19.4-20.0 Hz, no failsafe, with the lockstep
-tests running beside it); much beyond ~10 x a busy machine lets PX4's
-offboard-loss failsafe fire, exactly as a real PX4 would.
+Over UDP the two processes share one clock, the SITL's (sim.clock_file,
+like a simulator's clock under ROS's use_sim_time), and the SITL paces
+itself (`sim --pace-companion`, sim.pacing): it waits while the companion's
+setpoint is overdue and slows down rather than bursting when it is itself
+descheduled, so K x is a ceiling. A busy machine then makes the demo
+slower, never a false failure: before this, four busy loops on 2 cores
+starved the stream (11-18 Hz) until PX4's offboard-loss failsafe fired.
+The report's `realtime` and the summary's "pace" line say what was
+achieved (`tools/loaded_demo.py` runs it beside busy loops). Latency stays
+real and reported (planning latency, loop latency: wall clock); `companion
+run` on a vehicle never shares a clock, and a companion silent for a
+second of wall time is let go, so the SITL's failsafes still fire.
 
 It flies configs/scenarios/default.yaml unless told otherwise (the
 scenario's mission replaces the config's), shows progress on stderr (phase,
@@ -83,6 +88,7 @@ from companion.reports.demo_report import (
 )
 from companion.reports.flight_monitor import FlightMonitor
 from companion.runtime.daemon import Daemon
+from sim import clock_file
 
 log = logging.getLogger(__name__)
 
@@ -231,17 +237,26 @@ def run_udp(args: argparse.Namespace) -> int:
                 log.error("no autopilot HEARTBEAT within %.0f s", SIM_START_TIMEOUT_S)
                 daemon.request_stop()
 
-    # The companion listens first, so the SITL's first packets are not lost.
-    daemon = Daemon(config, species, autopilot=f"udpin:127.0.0.1:{port}", detectors=(),
-                    log_dir=log_dir, speed=args.speed, observer=observer, exit_when_done=True,
-                    signing_key=loaded.signing_key)
-    cmd = [sys.executable, "-m", "sim", "--scenario", str(args.scenario), "--flavor", flavor,
-           "--speed", f"{args.speed:g}", "--endpoint", f"udpout:127.0.0.1:{port}",
-           "--duration", f"{limit_s:g}", "--log-level", "WARNING"]
-    started = time.monotonic()
-    flown = _fly_with_sitl(daemon, cmd, state, limit_s, lambda sim_pid: banner(
-        flavor, args.speed, port, sim_pid=sim_pid, companion_pid=os.getpid(), record=record))
-    wall_s = time.monotonic() - started
+    with tempfile.TemporaryDirectory(prefix="demo-clock-") as clock_dir:
+        # One clock for both processes, the SITL's (sim.clock_file), and the
+        # SITL waits for a companion that falls behind: a busy machine slows
+        # the demo down instead of failing it.
+        clock_path = Path(clock_dir) / "sim.clock"
+        clock_file.create(clock_path, time.time_ns() // 1000)
+        clock = clock_file.SimClock(clock_path, args.speed)
+        # The companion listens first, so the SITL's first packets are not lost.
+        daemon = Daemon(config, species, autopilot=f"udpin:127.0.0.1:{port}", detectors=(),
+                        log_dir=log_dir, clock=clock, observer=observer, exit_when_done=True,
+                        signing_key=loaded.signing_key)
+        cmd = [sys.executable, "-m", "sim", "--scenario", str(args.scenario), "--flavor", flavor,
+               "--speed", f"{args.speed:g}", "--endpoint", f"udpout:127.0.0.1:{port}",
+               "--duration", f"{limit_s:g}", "--log-level", "WARNING",
+               "--pace-companion", "--clock-file", str(clock_path)]
+        started = time.monotonic()
+        flown = _fly_with_sitl(daemon, cmd, state, limit_s, lambda sim_pid: banner(
+            flavor, args.speed, port, sim_pid=sim_pid, companion_pid=os.getpid(), record=record))
+        wall_s = time.monotonic() - started
+        clock.close()
     replay = _keep_recording(daemon, record, config, base, args)
     report = build_report(flown.ground_truth, monitor.companion_part(), interrupted=flown.interrupted,
                           mode="udp", speed_x=args.speed,

@@ -13,6 +13,8 @@ vs its keep-out, ground truth; the summary table leads with the horizontal
 one, which the judge decides on), `planning_latency_ms` (p50 / p99 / max / count of the
 companion's replans, wall clock), `setpoint_rate_hz` (achieved during the
 mission), `safety_events` (the companion's safety decisions as announced),
+`realtime` (UDP: the pace the SITL achieved vs asked, and its waits for the
+companion: sim.server),
 and `companion` (everything else the companion knows, including the map
 data: its own position track, the animal tracks it received, sampled plans).
 
@@ -93,6 +95,7 @@ def summary_table(report: dict) -> str:
         f"  planning latency   p50 {_fmt(lat.get('p50'), '.2f')} ms, p99 {_fmt(lat.get('p99'), '.2f')} ms"
         f" over {lat.get('count', 0)} plans",
         f"  setpoint rate      {_fmt(report.get('setpoint_rate_hz'), '.1f')} Hz",
+        *_pace(report.get("realtime")),
         f"  safety events      {len(report.get('safety_events') or [])}"
         + _reasons(report.get("safety_events") or []),
         f"  failsafes          {report.get('failsafes')}",
@@ -108,6 +111,17 @@ def summary_table(report: dict) -> str:
                          f"{_fmt(_horizontal_margin_m(a), '9.1f')} {_fmt(a.get('min_distance_m'), '7.1f')}"
                          f"  {a.get('disturbances', 0)}")
     return "\n".join(lines)
+
+
+def _pace(realtime: dict | None) -> list[str]:
+    """The UDP demo's pace: what the SITL achieved, and how often it waited
+    for the companion (sim.server's pacing)."""
+    if not realtime:
+        return []
+    waits = realtime.get("waits_for_companion", 0)
+    return [f"  pace               {_fmt(realtime.get('speed_achieved_x'), '.1f')}x real time"
+            f" (asked {_fmt(realtime.get('speed_asked_x'), 'g')}x); the SITL waited for the companion"
+            f" {waits} time{'s' if waits != 1 else ''}, {_fmt(realtime.get('waited_wall_s'), '.1f')} s"]
 
 
 def flown_config_path(tlog: str | Path) -> Path:
