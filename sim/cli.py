@@ -2,7 +2,7 @@
 
     sim [--scenario S.yaml] [--flavor px4|ardupilot] [--speed K]
         [--endpoint CONN ...] [--report FILE] [--duration S] [--param NAME=VALUE ...]
-        [--pace-companion] [--clock-file FILE]
+        [--pace-companion HZ] [--clock-file FILE]
 
 Defaults: configs/scenarios/default.yaml, the scenario's flavor, real time,
 udpout:127.0.0.1:14540 (companion, PX4 'onboard' streams) and
@@ -13,7 +13,7 @@ disturbed, 2 for bad input (EXIT_CODES). MAVLink time_boot_ms is sim time; the
 detector's ANIMAL_TRACK time_usec is UNIX time (start wall clock + sim time),
 as wildlife.xml defines it. With --clock-file the sim time of every step is
 published there (sim.clock_file) and the epoch is the file's; with
---pace-companion --speed is a ceiling (sim.server: the SITL waits for a
+--pace-companion HZ --speed is a ceiling (sim.server: the SITL waits for a
 companion that falls behind). The report's "realtime" says what pace was
 achieved.
 """
@@ -51,9 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default: the scenario's time_limit_s)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="override an autopilot parameter, e.g. COM_OBL_RC_ACT=5")
-    p.add_argument("--pace-companion", action="store_true",
-                   help="wait for a companion whose setpoint stream falls behind, and slow down rather than "
-                        "burst when descheduled: --speed becomes a ceiling (what `companion demo` uses)")
+    p.add_argument("--pace-companion", type=float, metavar="HZ",
+                   help="wait for a companion streaming setpoints at HZ when its next one is overdue, and slow "
+                        "down rather than burst when descheduled: --speed becomes a ceiling (`companion demo`)")
     p.add_argument("--clock-file", metavar="FILE", help="publish sim time into this clock file (made by "
                    "sim.clock_file.create; its epoch is the detector's) for a companion to read")
     p.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"))
@@ -78,7 +78,7 @@ def _params(items: list[str]) -> dict[str, float]:
 EXIT_CODES = """exit codes:
   0  ran to the end (duration, time limit or SIGTERM) and no animal was disturbed
   1  the judge saw an animal disturbed (the report says which, when and how close)
-  2  bad input: scenario, endpoint, port in use, --speed, --duration, --param"""
+  2  bad input: scenario, endpoint, port in use, --speed, --duration, --pace-companion, --param"""
 MAX_SPEED = 1000.0     # x real time: beyond this no loop keeps up, and nothing needs it
 
 
@@ -88,6 +88,8 @@ def check_numbers(args: argparse.Namespace) -> None:
         raise InvalidInput("--speed", args.speed, f"must be a number in (0, {MAX_SPEED:g}] (x real time)")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise InvalidInput("--duration", args.duration, "must be a number of sim seconds > 0")
+    if args.pace_companion is not None and not (math.isfinite(args.pace_companion) and args.pace_companion > 0):
+        raise InvalidInput("--pace-companion", args.pace_companion, "must be the companion's setpoint rate in Hz, > 0")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
                                     epoch_s=publisher.epoch_s if publisher else time.time())
         duration = args.duration if args.duration is not None else scenario.time_limit_s
         server = SimServer(world, endpoints, speed=args.speed, duration_s=duration,
-                           pace_companion=args.pace_companion,
+                           pace_companion_hz=args.pace_companion,
                            publish=publisher.publish if publisher else None)
     except (CompanionError, ValueError, KeyError, OSError) as err:
         print(f"sim: {err}", file=sys.stderr)

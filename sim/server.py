@@ -20,8 +20,8 @@ datagram per endpoint, and waits for input in select() between steps, so it
 idles when nothing is due. SIGINT and SIGTERM stop it after the current step;
 the report is then written.
 
-Paced (`pace_companion`, `sim --pace-companion`, what `companion demo`
-asks for): K x is a ceiling, not a promise. The SITL waits for a companion
+Paced (`pace_companion_hz`, `sim --pace-companion HZ`, what `companion demo`
+asks for with its stream rate): K x is a ceiling, not a promise. The SITL waits for a companion
 that streams setpoints while in command (PX4 OFFBOARD, ArduPilot GUIDED,
 armed) and falls behind (sim.pacing has the rule), and it slows rather than
 bursting to catch up when it is itself descheduled. With the clock shared
@@ -143,14 +143,14 @@ class SimServer:
 
     def __init__(self, world: World, endpoints: list[EndpointSpec], speed: float = 1.0,
                  duration_s: float | None = None, clock=time.monotonic, *,
-                 pace_companion: bool = False, publish=None):
+                 pace_companion_hz: float | None = None, publish=None):
         if not (speed > 0 and math.isfinite(speed)):
             raise ValueError(f"speed must be a positive number, got {speed!r}")
         self.world = world
         self.speed = float(speed)
         self.duration_s = duration_s
         self.clock = clock
-        self.pacer = CompanionPacer() if pace_companion else None
+        self.pacer = None if pace_companion_hz is None else CompanionPacer.for_stream(pace_companion_hz)
         self.publish = publish          # publish(sim_s) after every step (sim.clock_file)
         self.stopping = False
         self.slowdowns = 0

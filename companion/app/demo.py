@@ -17,7 +17,7 @@ Two ways to fly, the same node and the same MAVLink bytes:
 
 Over UDP the two processes share one clock, the SITL's (sim.clock_file,
 like a simulator's clock under ROS's use_sim_time), and the SITL paces
-itself (`sim --pace-companion`, sim.pacing): it waits while the companion's
+itself (`sim --pace-companion HZ`, sim.pacing): it waits while the companion's
 setpoint is overdue and slows down rather than bursting when it is itself
 descheduled, so K x is a ceiling. A busy machine then makes the demo
 slower, never a false failure: before this, four busy loops on 2 cores
@@ -251,7 +251,7 @@ def run_udp(args: argparse.Namespace) -> int:
         cmd = [sys.executable, "-m", "sim", "--scenario", str(args.scenario), "--flavor", flavor,
                "--speed", f"{args.speed:g}", "--endpoint", f"udpout:127.0.0.1:{port}",
                "--duration", f"{limit_s:g}", "--log-level", "WARNING",
-               "--pace-companion", "--clock-file", str(clock_path)]
+               "--pace-companion", f"{config.stream.setpoint_rate_hz:g}", "--clock-file", str(clock_path)]
         started = time.monotonic()
         flown = _fly_with_sitl(daemon, cmd, state, limit_s, lambda sim_pid: banner(
             flavor, args.speed, port, sim_pid=sim_pid, companion_pid=os.getpid(), record=record))

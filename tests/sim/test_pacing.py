@@ -2,6 +2,7 @@
 sim time for a companion that fell behind, and when it lets a silent one go;
 sim.clock_file: the clock both sides then share."""
 
+import random
 import threading
 
 import pytest
@@ -27,7 +28,7 @@ def test_a_companion_one_setpoint_late_is_waited_for_until_its_setpoint_comes():
 
 
 def test_no_wait_while_the_companion_is_not_in_command_or_has_never_streamed():
-    pacer = CompanionPacer()
+    pacer = CompanionPacer(wait_after_s=0.06)
     assert not pacer.must_wait(50.0, 10.0, in_command=False, wall=0.0)   # landed, in Hold, disarmed...
     assert not pacer.must_wait(50.0, None, IN_COMMAND, wall=0.0)
     assert pacer.waits == 0
@@ -46,6 +47,36 @@ def test_a_companion_silent_for_the_give_up_time_is_let_go_and_a_new_stream_is_w
     assert not pacer.must_wait(20.0, 19.98, IN_COMMAND, wall=5.0)
     assert pacer.must_wait(20.1, 19.98, IN_COMMAND, wall=5.1)
     assert pacer.waits == 2
+
+
+@pytest.mark.parametrize("awake, floor_hz", [(0.2, 19.9), (0.02, 19.2)])
+def test_a_starved_companion_keeps_its_stream_rate_in_sim_time(awake, floor_hz):
+    # Given a 20 Hz companion scheduled like companion.core.node (drift-free deadlines) that gets
+    # the CPU on only one loop pass in five (or in fifty), and a 250 Hz world paced for it
+    step, period = 0.004, 0.05
+    pacer = CompanionPacer.for_stream(20.0)
+    rng = random.Random(7)
+    sim, wall, last, deadline, sent = 0.0, 0.0, None, 0.0, 0
+    # When 60 s of sim time go by with the companion in command
+    while sim < 60.0:
+        wall += 0.0005
+        if rng.random() < awake and sim >= deadline:          # the companion runs: its setpoint is due
+            late = sim - deadline > period
+            deadline = sim + period if late else deadline + period
+            last, sent = sim, sent + 1
+        if not pacer.must_wait(sim, last, IN_COMMAND, wall):
+            sim = round(sim + step, 9)
+    # Then it streamed at (nearly) 20 Hz of sim time, never gave up, and the SITL waited for it
+    assert floor_hz <= sent / 60.0 <= 20.0
+
+    assert pacer.given_up == 0
+    assert pacer.waits > 100
+
+
+def test_pacing_needs_a_stream_rate():
+    assert CompanionPacer.for_stream(20.0).wait_after_s == pytest.approx(0.05001)
+    with pytest.raises(ValueError, match="setpoint rate must be > 0 Hz"):
+        CompanionPacer.for_stream(0.0)
 
 
 def test_the_clock_file_carries_epoch_and_sim_time_from_the_sitl_to_the_companion(tmp_path):
