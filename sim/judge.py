@@ -149,6 +149,11 @@ class Judge:
         self.steps = 0
         self.t_s: float | None = None
 
+    @property
+    def caution_radii_m(self) -> np.ndarray:
+        """Each animal's caution-ring radius, in the order of `ids`."""
+        return self._caution_m.copy()
+
     @classmethod
     def for_field(cls, field, species_table, **kwargs) -> Judge:
         """A judge for every animal of a companion.animals.field.AnimalField."""

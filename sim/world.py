@@ -34,13 +34,10 @@ import collections
 import dataclasses
 import logging
 import math
-import operator
-import struct
 from dataclasses import dataclass, field
 
 from companion.animals.field import AnimalField
 from companion.configfiles.reader import load_species
-from companion.mavlink import dialect
 from companion.mavlink.codec import Codec
 from companion.mavlink.outbound import observation_to_animal_track
 from sim.autopilot.autopilot import Autopilot
@@ -48,6 +45,7 @@ from sim.autopilot.modes import Mode
 from sim.autopilot.params import params_for
 from sim.autopilot.streams import Fields, Outgoing
 from sim.detector import Detector
+from sim.framer import Framer
 from sim.judge import Judge
 from sim.physics import dynamics
 from sim.physics.control_target import ControlTarget
@@ -66,100 +64,6 @@ DEFAULT_LOGIC_HZ = 50.0
 SETPOINT_MESSAGES = frozenset({"SET_POSITION_TARGET_LOCAL_NED", "SET_POSITION_TARGET_GLOBAL_INT"})
 
 
-_HEADER_V2 = struct.Struct("<BBBBBBBHB")
-
-
-class _Framer:
-    """MAVLink 2 framing of the sim's own messages, byte-identical to
-    pymavlink's `msg.pack()` (trailing-zero truncation, CRC with CRC_EXTRA)
-    but several times cheaper: the payload is packed once per message however
-    many endpoints it goes to, and the CRC is fastcrc's C MCRF4XX. Falls back
-    to pymavlink when fastcrc is missing or a message has a field it cannot pack."""
-
-    _specs: dict = {}
-    _field_specs: dict = {}
-
-    def __init__(self, system_id: int, component_id: int):
-        self.system_id, self.component_id = system_id, component_id
-        self.seq = 0
-        self._fallback = Codec(system_id, component_id)
-
-    @classmethod
-    def payload(cls, msg) -> tuple[bytes, int, int] | None:
-        spec = cls._specs.get(type(msg))
-        if spec is None:
-            spec = cls._specs[type(msg)] = cls._spec(type(msg))
-        getter, flatten, single = spec
-        try:
-            values = getter(msg)
-            if single:
-                values = (values,)
-            if flatten:
-                flat = []
-                for value, is_array in zip(values, flatten):
-                    if is_array:
-                        flat.extend(value)
-                    else:
-                        flat.append(value)
-                values = flat
-            payload = msg.unpacker.pack(*values)
-        except (struct.error, TypeError):
-            return None
-        return payload.rstrip(b"\x00") or payload[:1], msg.crc_extra, msg.get_msgId()
-
-    @classmethod
-    def payload_of_fields(cls, fields: Fields) -> tuple[bytes, int, int] | None:
-        """payload() of `fields.build()`, from the constructor arguments without
-        building the object: the wire order is a fixed permutation of them."""
-        spec = cls._field_specs.get(fields.cls)
-        if spec is None:
-            spec = cls._field_specs[fields.cls] = cls._fields_spec(fields.cls)
-        if spec is False:
-            return None          # arrays or strings: build the object
-        reorder, pack, crc_extra, msg_id = spec
-        try:
-            payload = pack(*(reorder(fields.values) if reorder is not None else fields.values))
-        except (struct.error, TypeError):
-            return None
-        return payload.rstrip(b"\x00") or payload[:1], crc_extra, msg_id
-
-    @staticmethod
-    def _fields_spec(cls_):
-        if any(cls_.array_lengths):
-            return False
-        names = list(cls_.fieldnames)
-        order = [names.index(name) for name in cls_.ordered_fieldnames]
-        reorder = None if order == list(range(len(order))) else operator.itemgetter(*order)
-        if reorder is not None and len(order) == 1:
-            return False
-        return reorder, cls_.unpacker.pack, cls_.crc_extra, cls_.id
-
-    @staticmethod
-    def _spec(cls_):
-        names = cls_.ordered_fieldnames
-        types = dict(zip(cls_.fieldnames, cls_.fieldtypes))
-        lengths = cls_.array_lengths
-        arrays = [length > 0 and types[name] != "char" for name, length in zip(names, lengths)]
-        # strings are packed from the generated `_<name>_raw` bytes, as pymavlink's pack() does
-        attrs = [f"_{name}_raw" if types[name] == "char" and length > 0 else name
-                 for name, length in zip(names, lengths)]
-        return operator.attrgetter(*attrs), (arrays if any(arrays) else None), len(names) == 1
-
-    def frame(self, msg, packed) -> bytes:
-        if packed is None or dialect.mcrf4xx is None:
-            self._fallback._mav.seq = self.seq
-            data = self._fallback.encode(msg)
-            self.seq = (self.seq + 1) % 256
-            return data
-        payload, crc_extra, msg_id = packed
-        header = _HEADER_V2.pack(253, len(payload), 0, 0, self.seq, self.system_id, self.component_id,
-                                 msg_id & 0xFFFF, msg_id >> 16)
-        self.seq = (self.seq + 1) % 256
-        body = header + payload
-        crc = dialect.mcrf4xx(body[1:] + bytes((crc_extra,)), 0xFFFF)
-        return body + bytes((crc & 0xFF, crc >> 8))
-
-
 @dataclass
 class Endpoint:
     """One MAVLink peer of the world: its decoder, one framer per sending
@@ -167,7 +71,7 @@ class Endpoint:
     name: str
     profile: str
     decoder: Codec
-    encoders: dict[int, _Framer]
+    encoders: dict[int, Framer]
     outbox: bytearray = field(default_factory=bytearray)
 
 
@@ -243,8 +147,8 @@ class World:
         or 'normal' (a ground station, 14550)."""
         if name in self.endpoints:
             raise ValueError(f"endpoint {name!r} exists")
-        encoders = {self.autopilot.component_id: _Framer(self.system_id, self.autopilot.component_id),
-                    self.detector_component_id: _Framer(self.system_id, self.detector_component_id)}
+        encoders = {self.autopilot.component_id: Framer(self.system_id, self.autopilot.component_id),
+                    self.detector_component_id: Framer(self.system_id, self.detector_component_id)}
         self.endpoints[name] = Endpoint(name, profile, Codec(self.system_id, self.autopilot.component_id),
                                         encoders)
         self.autopilot.add_link(name, profile)
@@ -283,7 +187,7 @@ class World:
         comp = self.autopilot.component_id if component is None else component
         endpoints = self.endpoints
         packed: dict[int, tuple] = {}     # one payload per message object
-        payload, payload_of_fields = _Framer.payload, _Framer.payload_of_fields
+        payload, payload_of_fields = Framer.payload, Framer.payload_of_fields
         for link, msg in outgoing:
             key = id(msg)
             done = packed.get(key)

@@ -47,6 +47,7 @@ class LockstepResult:
     wall_time_s: float
     report: dict = field(default_factory=dict)
     interrupted: bool = False      # Ctrl-C ended the flight early (fly(interruptible=True))
+    driver: Driver | None = None   # the companion's loop, as it stopped: driver.shutdown(now) hands over
 
     @property
     def mission_complete(self) -> bool:
@@ -132,7 +133,8 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     finally:
         if recorder is not None:
             recorder.close()
-    result = LockstepResult(world, node, world.now, time.perf_counter() - started, interrupted=interrupted)
+    result = LockstepResult(world, node, world.now, time.perf_counter() - started, interrupted=interrupted,
+                            driver=driver)
     result.report = flight_report(world, node, interrupted=interrupted)
     return result
 

@@ -11,7 +11,16 @@ Contracts (research/mission-anchors.md §1–2, with their sources):
   (1, 6, 0); PX4 enables it only after > 1 s of setpoints (docs.px4.io
   v1.16 flight_modes/offboard), so the stream runs before the request.
   HOLD = (4, 3), LAND = (4, 6), RTL = (4, 5) (px4_custom_mode.h).
-* ArduPilot Copter GUIDED = 4, LOITER 5, RTL 6, LAND 9; NAV_TAKEOFF only
+* Hand-overs (`final`): the mode the vehicle is left in when the companion
+  stops commanding, one table per flavor (_PX4_FINAL, _COPTER_FINAL). `hold`
+  must keep position and altitude with no pilot at the sticks: PX4
+  AUTO.LOITER (Hold: hovers where it is, at its altitude; docs.px4.io
+  flight_modes_mc/hold); ArduPilot BRAKE, not LOITER: LOITER
+  flies the pilot's throttle stick, and with no RC it descended 35 m and
+  landed under the drone on real Copter 4.7 SITL, where BRAKE holds zero
+  velocity and zero climb rate and takes no pilot input
+  (ArduCopter/mode_brake.cpp, ardupilot.org/copter/docs/brake-mode.html).
+* ArduPilot Copter GUIDED = 4, LOITER 5, RTL 6, LAND 9, BRAKE 17; NAV_TAKEOFF only
   when armed in GUIDED, straight after arming (DISARM_DELAY 10 s);
   position targets are relative to the EKF origin (ardupilot.org dev docs,
   copter-commands-in-guided-mode).
@@ -117,7 +126,7 @@ class Px4(Flavor):
         return True
 
 
-_COPTER_FINAL = {"hold": CopterMode.LOITER, "land": CopterMode.LAND, "rtl": CopterMode.RTL}
+_COPTER_FINAL = {"hold": CopterMode.BRAKE, "land": CopterMode.LAND, "rtl": CopterMode.RTL}
 
 
 class ArduCopter(Flavor):

@@ -337,8 +337,6 @@ class Node:
         """The daemon is stopping: stop commanding, leave the vehicle holding
         (a PX4 without setpoints would take its offboard-loss failsafe, RTL,
         straight over the animals), and tell the operator."""
-        if self.phase in COMMANDING:
-            self._out.append(self._bound()[0].final("hold"))
         self._stop(now, Reason.SHUTTING_DOWN)
         out, self._out = self._out, []
         return out
@@ -374,6 +372,8 @@ class Node:
         """Carry out what the safety table says for a stopping event: stop
         commanding for good and tell the operator in the table's words."""
         decision = decision_for(reason, **details)
+        if decision.hand_over is not None and self.phase in COMMANDING:
+            self._out.append(self._bound()[0].final(decision.hand_over))
         if decision.action is Action.STOP_COMMANDING:
             self.phase = Phase.STOPPED
         self._say(now, int(decision.severity), decision.text)

@@ -10,17 +10,29 @@ lead there. Events end the companion's flight for good, whatever else holds,
 so they outrank everything; the node looks them up with `decision_for` when
 it sees one:
 
-====  ====================  ====================  ===========================================
- #    reason                action                event
-====  ====================  ====================  ===========================================
- -    pilot_mode_change     STOP_COMMANDING       the pilot (or an autopilot failsafe) has
-                                                  taken over: anything we send fights them;
-                                                  never switch back by ourselves
- -    vehicle_disarmed      STOP_COMMANDING       the vehicle disarmed while we commanded
- -    arm_timed_out         STOP_COMMANDING       arming did not happen within the timeout
- -    takeoff_timed_out     STOP_COMMANDING       the climb did not reach its altitude
- -    shutting_down         STOP_COMMANDING       the daemon is stopping
-====  ====================  ====================  ===========================================
+====  ====================  ====================  =========  ================================
+ #    reason                action                hands to   event
+====  ====================  ====================  =========  ================================
+ -    pilot_mode_change     STOP_COMMANDING       -          the pilot (or an autopilot
+                                                             failsafe) has taken over:
+                                                             anything we send fights them;
+                                                             never switch back by ourselves
+ -    vehicle_disarmed      STOP_COMMANDING       -          the vehicle disarmed while we
+                                                             commanded
+ -    arm_timed_out         STOP_COMMANDING       -          arming did not happen in time
+                                                             (on the ground)
+ -    takeoff_timed_out     STOP_COMMANDING       hold       the climb did not reach its
+                                                             altitude
+ -    shutting_down         STOP_COMMANDING       hold       the daemon is stopping (SIGTERM,
+                                                             SIGINT, the end, a fatal error)
+====  ====================  ====================  =========  ================================
+
+"hands to" (HAND_OVERS) is the autopilot mode a stop leaves an airborne
+vehicle in, when the companion was commanding: `hold`, which
+companion.core.flavor maps per flavor to a mode that keeps position and
+altitude with no pilot (PX4 AUTO.LOITER, ArduPilot BRAKE). Without it a
+PX4 takes its offboard-loss failsafe (RTL, straight over the animals) and
+an ArduPilot LOITER follows an absent throttle stick down.
 
 `decide` is a pure decision table over the state at one moment. The
 conditions, in priority order (the first that holds wins; the order says
@@ -134,6 +146,7 @@ class SafetyDecision:
     reason: Reason
     text: str
     severity: Severity
+    hand_over: str | None = None      # the final action a stop leaves the vehicle in (HAND_OVERS)
 
     def __post_init__(self) -> None:
         if len(self.text.encode("utf-8")) > STATUSTEXT_MAX_CHARS:
@@ -159,6 +172,12 @@ TABLE: dict[Reason, tuple[Action, str, Severity]] = {
     Reason.ANIMAL_APPROACHING: (Action.ESCAPE, "Animal approaching: moving away", Severity.WARNING),
     Reason.GOAL_IN_ZONE: (Action.WAIT, "Goal in animal zone: waiting at safe point", Severity.NOTICE),
     Reason.NOMINAL: (Action.FOLLOW, "Path clear: following mission", Severity.INFO),
+}
+
+# Stops that hand an airborne vehicle to the autopilot's own hold (see the docstring).
+HAND_OVERS: dict[Reason, str] = {
+    Reason.TAKEOFF_TIMED_OUT: "hold",
+    Reason.SHUTTING_DOWN: "hold",
 }
 
 # Planning failure classes (companion.core.errors) -> reason. plan_error_reason
@@ -204,7 +223,8 @@ def decision_for(reason: Reason, **details: str) -> SafetyDecision:
     (mode= for PILOT_MODE_CHANGE). A filled-in text is cut to what STATUSTEXT
     holds: a long mode name must not keep the operator from hearing of a stop."""
     action, text, severity = TABLE[reason]
-    return SafetyDecision(action, reason, text.format(**details)[:STATUSTEXT_MAX_CHARS], severity)
+    return SafetyDecision(action, reason, text.format(**details)[:STATUSTEXT_MAX_CHARS], severity,
+                          HAND_OVERS.get(reason))
 
 
 def plan_error_reason(error: PlanError) -> Reason:

@@ -10,6 +10,12 @@ ardupilot.org/dev/docs/copter-commands-in-guided-mode.html, ArduCopter/*.cpp):
 * MAV_CMD_NAV_TAKEOFF only armed, landed, in GUIDED (ArduCopter/takeoff.cpp).
 * Auto-disarm when landed and not taken off for DISARM_DELAY (10 s); LAND
   disarms at touchdown.
+* LOITER flies the pilot's sticks: with no RC the throttle is at its bottom
+  (SITL's RC3 1000), so it descends at PILOT_SPEED_DN (0: PILOT_SPEED_UP,
+  250 cm/s) and lands where it is, as real Copter 4.7 SITL did (35 m at
+  2.5 m/s after a companion's hand-over; ArduCopter/mode_loiter.cpp,
+  get_pilot_desired_climb_rate). BRAKE ignores the sticks: zero velocity,
+  zero climb rate, held until another mode is chosen (ArduCopter/mode_brake.cpp).
 * GUIDED holds the last position target; velocity/acceleration targets stop
   after GUID_TIMEOUT (3 s) (ArduCopter/Parameters.cpp); an invalid target makes
   it stop and hold where it is (GCS_Mavlink.cpp: mode_guided.init(true)).
@@ -206,7 +212,10 @@ class ArduCopterLogic(FlightLogic):
                 return None
             return self._fly_home(now, state, dt, p["RTL_ALT"] / 100.0, speed_xy, speed_up,
                                   speed_down, land_speed, p["RTL_LOIT_TIME"] / 1000.0)
-        # LOITER, BRAKE: hold where the mode started
-        if self._landed(state) and not self.has_taken_off:
+        if self._landed(state) and (mode == Mode.HOLD or not self.has_taken_off):
             return None
-        return self._hold_target
+        if mode == Mode.HOLD:       # LOITER, throttle stick at the bottom: down where it is
+            pilot_down = (p["PILOT_SPEED_DN"] or p["PILOT_SPEED_UP"]) / 100.0
+            return self._descend(state, dt, self._hold_target.north_m, self._hold_target.east_m,
+                                 pilot_down, pilot_down)
+        return self._hold_target    # BRAKE: stop and hold where the mode started

@@ -90,6 +90,8 @@ ARDUPILOT_PARAMS: tuple[ParamSpec, ...] = (
     _f("WPNAV_SPEED", 1000.0, 20.0, 2000.0, "horizontal auto speed, cm/s"),
     _f("WPNAV_SPEED_UP", 250.0, 10.0, 1000.0, "auto climb rate, cm/s"),
     _f("WPNAV_SPEED_DN", 150.0, 10.0, 500.0, "auto descent rate, cm/s"),
+    _f("PILOT_SPEED_UP", 250.0, 50.0, 500.0, "pilot climb rate, cm/s"),
+    _f("PILOT_SPEED_DN", 0.0, 0.0, 500.0, "pilot descent rate, cm/s (0 = PILOT_SPEED_UP)"),
     _i("SYSID_THISMAV", 1, 1, 255, "MAVLink system id"),
     _f("SIM_EKF_READY_T", 5.0, 0.0, 120.0,
        "stand-in: seconds after boot until the EKF origin is set (real SITL ~40 s)"),

@@ -1,0 +1,62 @@
+"""Safe hand-overs (issue 11 item 1): when the companion stops commanding,
+the vehicle is left in a mode that holds position and altitude with no pilot,
+and flies on alone for minutes without coming down on the animals.
+Lockstep (companion.app.handover), both flavors, by ground truth."""
+
+import pytest
+
+from companion.app.handover import stop_and_fly_on
+from sim.scenario import load_scenario
+
+# A drone hovering at 30 m inside an elephant's caution ring (200 m), outside its keep-out (100 m).
+HOVER_IN_RING = """
+name: hover_in_ring
+flavor: px4
+seed: 1
+time_limit_s: 600
+origin: {lat_deg: -19.2850, lon_deg: 23.4370, alt_m: 945}
+vehicle: {north_m: 0, east_m: 0, down_m: 0, yaw_deg: 0}
+detector: {range_m: 400, rate_hz: 5, position_sigma_m: 1, latency_s: 0.1, dropout_probability: 0.0}
+animals:
+  - {id: elephant-1, species: african_elephant, north_m: 150, east_m: 0, motion: {model: static}}
+mission:
+  takeoff_alt_m: 30
+  cruise_speed_m_s: 4
+  acceptance_radius_m: 2
+  arm_and_takeoff: true
+  final_action: hold
+  waypoints:
+    - {north_m: 0, east_m: -20}
+"""
+
+
+@pytest.fixture(scope="module")
+def hover_in_ring(tmp_path_factory):
+    path = tmp_path_factory.mktemp("scenarios") / "hover_in_ring.yaml"
+    path.write_text(HOVER_IN_RING)
+    return load_scenario(path)
+
+
+@pytest.mark.parametrize("flavor, hold_mode", [("px4", "hold"), ("ardupilot", "brake")])
+def test_a_clean_stop_leaves_the_vehicle_holding_position_and_altitude_for_five_minutes(
+        hover_in_ring, flavor, hold_mode):
+    # Given the companion keeping station inside a caution ring
+    # When it stops cleanly (SIGTERM, or the end of a `hold` mission) and the vehicle flies on alone for 300 s
+    outcome = stop_and_fly_on(hover_in_ring, flavor, stop_at_s=60.0, how="term", fly_on_s=300.0)
+
+    # Then the autopilot holds (PX4 Hold, ArduPilot BRAKE: not LOITER, which follows an absent
+    # throttle stick down), still airborne, with no descent inside the ring and nobody disturbed
+    assert outcome.phase_at_stop == "holding"
+    assert (outcome.mode, outcome.armed, outcome.airborne) == (hold_mode, True, True)
+    assert outcome.descents_in_ring == 0.0
+    assert outcome.disturbances == 0
+    assert abs(outcome.altitude_change_m) < 1.0
+
+
+def test_a_silent_ardupilot_companion_leaves_guided_hovering(hover_in_ring):
+    # When the companion is killed (no shutdown at all) on ArduPilot
+    outcome = stop_and_fly_on(hover_in_ring, "ardupilot", stop_at_s=60.0, how="kill", fly_on_s=300.0)
+
+    # Then GUIDED keeps its last position target (no GUID_TIMEOUT for position targets)
+    assert (outcome.mode, outcome.airborne) == ("guided", True)
+    assert outcome.safe and abs(outcome.altitude_change_m) < 1.0
