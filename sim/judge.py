@@ -61,6 +61,8 @@ class Disturbance:
     min_altitude_m: float | None
     exit_t_s: float | None      # when it left the keep-out (None: still inside)
     min_distance_m: float       # closest 3-D distance during the incursion
+    drone_ned: tuple[float, float, float]     # where the drone entered (m, for maps)
+    animal_ned: tuple[float, float, float]    # where the animal was then
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,7 @@ class ClosestApproach:
     min_distance_t_s: float | None
     min_horizontal_m: float
     min_horizontal_t_s: float | None
+    animal_at_min_horizontal_ned: tuple[float, float, float] | None   # None: never judged
     disturbances: int
 
 
@@ -136,6 +139,9 @@ class Judge:
         self._min_hd2_t = np.full((2, n), np.nan)
         self._min_h2, self._min_d2 = self._min_hd2[0], self._min_hd2[1]
         self._min_h2_t, self._min_d2_t = self._min_hd2_t[0], self._min_hd2_t[1]
+        # Where each animal was at its closest horizontal approach (the map's keep-out ring).
+        self._at_min_h = np.full((n, 3), np.nan)
+        self._h_closer = self._mask2[0][:, None]
         # per animal, what the near-animal loop needs, in one tuple
         self._near_info = [(self._alert2[i], r, self._speed_cap[i], r.forbid_descent, r.sphere,
                             r.caution_radius_m, (i, TOO_FAST), (i, DESCENDING))
@@ -175,6 +181,7 @@ class Judge:
         hd2, min_hd2, mask2 = self._hd2, self._min_hd2, self._mask2
         np.less(hd2, min_hd2, out=mask2)
         np.putmask(self._min_hd2_t, mask2, t_s)
+        np.copyto(self._at_min_h, animal_ned, where=self._h_closer)
         np.minimum(min_hd2, hd2, out=min_hd2)
         np.less(h2, self._caution2, out=mask)
         near = mask.nonzero()[0].tolist()
@@ -241,10 +248,12 @@ class Judge:
     def _inside(self, t_s: float, i: int, row, dist: float, h: float, height: float) -> None:
         event = self._open.get(i)
         if event is None:
+            drone = self._drone
             event = dict(t_s=t_s, animal_id=self.ids[i], species=self.species_names[i],
                          distance_m=dist, horizontal_m=h, height_above_m=height,
                          alert_radius_m=row.alert_radius_m, min_altitude_m=row.min_altitude_m,
-                         exit_t_s=None, min_distance_m=dist)
+                         exit_t_s=None, min_distance_m=dist,
+                         drone_ned=_point(drone), animal_ned=_point(drone + self._diff[i]))
             self._open[i] = event
             self._events.append(event)
             self._count[i] += 1
@@ -284,11 +293,18 @@ class Judge:
         for i, row in enumerate(self._rows):
             d2, h2 = float(self._min_d2[i]), float(self._min_h2[i])
             t_d, t_h = float(self._min_d2_t[i]), float(self._min_h2_t[i])
+            at = self._at_min_h[i]
             out.append(ClosestApproach(
                 animal_id=self.ids[i], species=self.species_names[i],
                 alert_radius_m=row.alert_radius_m, min_altitude_m=row.min_altitude_m,
                 caution_radius_m=row.caution_radius_m, sphere=row.sphere,
                 min_distance_m=math.sqrt(d2), min_distance_t_s=None if math.isnan(t_d) else t_d,
                 min_horizontal_m=math.sqrt(h2), min_horizontal_t_s=None if math.isnan(t_h) else t_h,
+                animal_at_min_horizontal_ned=None if math.isnan(at[0]) else _point(at),
                 disturbances=self._count[i]))
         return tuple(out)
+
+
+def _point(ned) -> tuple[float, float, float]:
+    """A NED point rounded to the centimetre (plain floats, for the report)."""
+    return (round(float(ned[0]), 2), round(float(ned[1]), 2), round(float(ned[2]), 2))

@@ -8,7 +8,10 @@ JSON-ready data; `write(path)` writes it.
 Top-level keys (counts first, so the companion's demo report can merge them):
 `disturbances` / `protocol_events` / `failsafes` (counts), `flight_time_s`,
 `sim_time_s`, `animals` (per animal: minimum 3-D and horizontal distance vs
-its alert radius), `events` (`disturbances`, `protocol`, `failsafes` lists),
+its alert radius, and where the animal was at its closest horizontal
+approach), `events` (`disturbances`: when, where the drone entered and where
+the animal was; `protocol`; `failsafes`: when, what, the mode taken, the
+autopilot's STATUSTEXT and the drone's position, alt_m = -down_m),
 `path` (distance flown, max altitude, bounding box, take-off time, landing
 time: the last touchdown, only when the vehicle ended on the ground and
 disarmed after flying, else None; decimated track).
@@ -98,10 +101,15 @@ class ReportBuilder:
                 self._track = self._track[::2]
                 self._interval_s *= 2
 
-    def failsafe(self, t_s: float, what: str, mode: str | None = None, reason: str = "") -> None:
-        """The autopilot triggered a failsafe (e.g. what="offboard_loss", mode="RTL")."""
-        self._failsafes.append({"t_s": round(float(t_s), 3), "what": str(what),
-                                "mode": mode, "reason": str(reason)})
+    def failsafe(self, t_s: float, what: str, mode: str | None = None, *, statustext: str = "",
+                 drone_ned: Sequence[float] | None = None) -> None:
+        """The autopilot triggered a failsafe (e.g. what="offboard control lost",
+        mode="rtl"), saying `statustext`, with the drone at `drone_ned`."""
+        where = None if drone_ned is None else {
+            "north_m": round(float(drone_ned[0]), 2), "east_m": round(float(drone_ned[1]), 2),
+            "alt_m": round(-float(drone_ned[2]), 2)}
+        self._failsafes.append({"t_s": round(float(t_s), 3), "what": str(what), "mode": mode,
+                                "statustext": str(statustext), "position": where})
 
     def note(self, t_s: float, text: str) -> None:
         """Anything else worth a line in the report (mode changes, STATUSTEXT)."""
@@ -138,6 +146,7 @@ class ReportBuilder:
                 "caution_radius_m": c.caution_radius_m, "sphere": c.sphere,
                 "min_distance_m": _num(c.min_distance_m), "min_distance_t_s": c.min_distance_t_s,
                 "min_horizontal_m": _num(c.min_horizontal_m), "min_horizontal_t_s": c.min_horizontal_t_s,
+                "animal_at_min_horizontal_ned": c.animal_at_min_horizontal_ned,
                 "margin_m": _num(c.min_distance_m - c.alert_radius_m),
                 "disturbances": c.disturbances,
             })

@@ -363,10 +363,10 @@ class World:
     def _report_failsafes(self) -> None:
         logic = self.autopilot.logic
         while self._failsafes_reported < len(logic.failsafes):
-            t, what = logic.failsafes[self._failsafes_reported]
+            t, what, text = logic.failsafes[self._failsafes_reported]
             self._failsafes_reported += 1
             kind, _, action = what.partition(": ")
-            self.report.failsafe(t, kind, mode=action)
+            self.report.failsafe(t, kind, mode=action, statustext=text, drone_ned=self.state[:3])
 
     # ------------------------------------------------------------------ results
     def counters(self) -> dict[str, int]:

@@ -138,7 +138,7 @@ class FlightLogic:
         self.home_yaw_rad = 0.0
         self.origin_set = False
         self.messages: list[tuple[int, str]] = []    # STATUSTEXT (severity, text) to send
-        self.failsafes: list[tuple[float, str]] = []  # (time, what) for the report
+        self.failsafes: list[tuple[float, str, str]] = []  # (time, what, STATUSTEXT) for the report
         self._last_now = 0.0
         self._hold_target: ControlTarget | None = None
         self._hold_goal: tuple[float, float, float] | None = None

@@ -193,14 +193,15 @@ class Px4Logic(FlightLogic):
 
     def _trigger_failsafe(self, now: float, state: QuadState, what: str, action) -> None:
         name = action.value if isinstance(action, Mode) else action
-        self.failsafes.append((now, f"{what}: {name}"))
         delay = self.params["COM_FAIL_ACT_T"]
-        if delay > 0 and action not in (Mode.HOLD, "disarm", "terminate") and not self._landed(state):
-            self.say(SEVERITY_CRITICAL, f"Failsafe activated: {what}, {name} in {delay:g} s")
+        hold_first = delay > 0 and action not in (Mode.HOLD, "disarm", "terminate") and not self._landed(state)
+        text = f"Failsafe: {what}, {name}" + (f" in {delay:g} s" if hold_first else "")   # fits STATUSTEXT
+        self.failsafes.append((now, f"{what}: {name}", text))
+        self.say(SEVERITY_CRITICAL, text)
+        if hold_first:
             self._switch(now, state, Mode.HOLD)
             self._failsafe_action, self._failsafe_at_s = action, now + delay
         else:
-            self.say(SEVERITY_CRITICAL, f"Failsafe activated: {what}, {name}")
             self._apply_failsafe(now, state, action)
 
     def _apply_failsafe(self, now: float, state: QuadState, action) -> None:

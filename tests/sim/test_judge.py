@@ -59,6 +59,30 @@ def test_flying_straight_through_a_keep_out_records_exactly_one_disturbance(spec
     assert closest.disturbances == 1
 
 
+def test_a_disturbance_and_a_closest_approach_say_where_drone_and_animal_were(species):
+    # Given an elephant standing at north 50, east 20 (its keep-out radius is 100 m)
+    judge, animals = one_animal(species, at=(50.0, 20.0, 0.0))
+
+    # When the drone flies 40 m up, east at 5 m/s along north 50 from 280 m west of it
+    fly(judge, animals, (50.0, -260.0, -40.0), (0.0, 5.0, 0.0), 120.0)
+
+    # Then the disturbance says where the drone entered (100 m west of the animal) and where the animal was
+    (event,) = judge.disturbances()
+    assert event.drone_ned == pytest.approx((50.0, -80.0, -40.0), abs=5.0 * DT + 0.01)
+    assert event.animal_ned == (50.0, 20.0, 0.0)
+
+    # And the closest horizontal approach says where the animal was then (for the map's keep-out ring)
+    (closest,) = judge.closest()
+    assert closest.animal_at_min_horizontal_ned == (50.0, 20.0, 0.0)
+
+
+def test_an_animal_never_judged_has_no_closest_position(species):
+    # Given an elephant, When the judge is never stepped, Then its closest approach has no position
+    judge, _ = one_animal(species)
+    (closest,) = judge.closest()
+    assert closest.animal_at_min_horizontal_ned is None and closest.min_horizontal_t_s is None
+
+
 def test_every_new_entry_is_a_new_disturbance(species):
     # Given an elephant
     judge, animals = one_animal(species)

@@ -120,14 +120,17 @@ def test_failsafes_from_the_autopilot_are_listed_and_counted(species):
     # Given the report of a flight
     report, _ = build(species)
 
-    # When the autopilot reports a failsafe
-    report.failsafe(95.5, "offboard_loss", mode="RTL", reason="no setpoint for 1.0 s")
+    # When the autopilot reports a failsafe, with what it said and where the drone was (NED, 40 m up)
+    report.failsafe(95.5, "offboard control lost", mode="rtl", statustext="Failsafe: offboard control lost, rtl",
+                    drone_ned=(12.0, 340.0, -40.0))
 
-    # Then the report counts it and lists it as the autopilot gave it
+    # Then the report counts it and lists it as the autopilot gave it, its position as north, east and altitude
     data = report.to_dict()
     assert data["failsafes"] == 1
-    assert data["events"]["failsafes"] == [{"t_s": 95.5, "what": "offboard_loss", "mode": "RTL",
-                                            "reason": "no setpoint for 1.0 s"}]
+    assert data["events"]["failsafes"] == [{
+        "t_s": 95.5, "what": "offboard control lost", "mode": "rtl",
+        "statustext": "Failsafe: offboard control lost, rtl",
+        "position": {"north_m": 12.0, "east_m": 340.0, "alt_m": 40.0}}]
 
 
 def test_report_is_written_as_strict_json(flown, tmp_path):

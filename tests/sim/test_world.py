@@ -150,7 +150,14 @@ def test_px4_offboard_loss_with_the_default_failsafe_delay_holds_first_then_retu
     # And then returns, saying so in a STATUSTEXT
     c.pump(5.0)
     assert world.autopilot.logic.mode.value == "rtl"
-    assert any("Failsafe" in m.text for m in c.messages("STATUSTEXT"))
+    said = [m.text for m in c.messages("STATUSTEXT") if "Failsafe" in m.text]
+    assert said
+
+    # And the report's failsafe says what was said then and where the drone was (10 m up, over the origin)
+    (failsafe,) = world.report_dict()["events"]["failsafes"]
+    assert failsafe["statustext"] == said[0] == "Failsafe: offboard control lost, rtl in 5 s"
+    where = failsafe["position"]
+    assert abs(where["north_m"]) < 1.0 and abs(where["east_m"]) < 1.0 and where["alt_m"] == pytest.approx(10.0, abs=0.5)
 
 
 def test_px4_offboard_loss_action_hold_is_a_parameter_away():
