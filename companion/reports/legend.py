@@ -17,7 +17,7 @@ ROW_GAP_PX = 8
 class LegendItem:
     label: str
     color: Color
-    kind: str  # "box" | "line" | "dot"
+    kind: str  # "box" | "line" | "dot" | "ring" (a circle outline) | "cross" (an X)
 
 
 class Legend:
@@ -62,6 +62,11 @@ class Legend:
                     d.line((x, cy, x + 22, cy), fill=item.color, width=3)
                 elif item.kind == "dot":
                     d.ellipse((x + 6, cy - 5, x + 16, cy + 5), fill=item.color)
+                elif item.kind == "ring":
+                    d.ellipse((x + 4, cy - 7, x + 18, cy + 7), outline=item.color, width=2)
+                elif item.kind == "cross":
+                    d.line((x + 5, cy - 6, x + 17, cy + 6), fill=item.color, width=3)
+                    d.line((x + 5, cy + 6, x + 17, cy - 6), fill=item.color, width=3)
                 else:
                     d.rectangle((x + 2, cy - 7, x + 20, cy + 7), fill=item.color, outline=self._ink)
                 d.text((x + 28, cy), item.label, fill=self._ink, font=self._font, anchor="lm")

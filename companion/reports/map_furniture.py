@@ -226,9 +226,10 @@ def emptiest_corner(raster: Image.Image, view: MapView, size: tuple[int, int], t
 
 
 def draw_corner_items(raster: Image.Image, d: ImageDraw.ImageDraw, items: list[CornerItem], view: MapView,
-                      background: Color) -> None:
+                      background: Color) -> list[tuple[int, int, int, int]]:
     """Place every item (fixed corners first, then "auto" ones in the emptiest
-    free corner of `raster`) and draw it in a white box on the map."""
+    free corner of `raster`) and draw it in a white box on the map; returns
+    the boxes (left, top, right, bottom), which names on the map keep clear of."""
     taken: set[str] = {f.corner for f in items if f.corner != "auto"}
     placed: list[tuple[CornerItem, str]] = []
     for item in items:
@@ -237,8 +238,11 @@ def draw_corner_items(raster: Image.Image, d: ImageDraw.ImageDraw, items: list[C
             corner = emptiest_corner(raster, view, item.size_px(view), taken, background)
         taken.add(corner)
         placed.append((item, corner))
+    boxes = []
     for item, corner in placed:
         w, h = item.size_px(view)
         x0, y0 = corner_box(view, corner, (w, h))
         d.rectangle((x0, y0, x0 + w - 1, y0 + h - 1), fill=_WHITE, outline=_BOX_EDGE)
         item.draw(d, view, x0, y0, w, h)
+        boxes.append((x0, y0, x0 + w, y0 + h))
+    return boxes

@@ -11,7 +11,9 @@ and a legend frame the map. Nothing here is used by the planning core.
     canvas.fill(inflated & ~blocked, INFLATED, label="keep-out")
     canvas.path(cells, PATH, label="path")
     canvas.marker(start, START, label="start")
-    canvas.circle_m(north_m, east_m, radius_m, CIRCLE)
+    canvas.circle_m(north_m, east_m, radius_m, CIRCLE, label="keep-out radius")
+    canvas.cross_m(north_m, east_m, DISTURBANCE, label="disturbance")
+    canvas.label_m(north_m, east_m, "elephant-1 (african_elephant)")
     canvas.axes().scale_bar().north_arrow()      # metre ticks, a scale bar, N
     canvas.save("fig.png")
 
@@ -20,7 +22,9 @@ and faint metre grid lines inside it; `scale_bar()` and `north_arrow()` sit
 in a corner of the map, by default the one where the map drawn so far is
 emptiest, so they cover as little as possible. The Canvas picks their
 default tick step and bar length (1-2-5 steps); companion.reports.map_furniture
-draws them. The legend under the map is companion.reports.legend's.
+draws them. The legend under the map is companion.reports.legend's; names
+next to points (`label_m`) are placed last, clear of each other and of the
+furniture, by companion.reports.map_labels.
 
 Cell (row, col) is drawn with row 0 at the bottom (companion.core.grid): this is
 the only place rows are flipped for display.
@@ -38,6 +42,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from companion.core.grid import GridSpec
 from companion.reports.legend import Legend
+from companion.reports.map_labels import MapLabel, draw_labels
 from companion.reports.map_furniture import (
     Axes,
     Color,
@@ -66,6 +71,7 @@ WAYPOINT: Color = (10, 40, 120)
 START: Color = (250, 210, 0)
 GOAL: Color = (40, 170, 60)
 CIRCLE: Color = (200, 60, 40)
+DISTURBANCE: Color = (230, 0, 30)
 GRID_LINE: Color = (200, 200, 200)
 METRE_LINE: Color = (232, 232, 232)
 TEXT: Color = (0, 0, 0)
@@ -82,25 +88,23 @@ class Canvas:
     """A north-up picture of one grid. Methods return self so calls chain."""
 
     def __init__(self, grid: GridSpec, cell_px: int = 24, *, title: str | None = None,
-                 background: Color = FREE, grid_lines: bool | None = None,
-                 axis_labels: int | None = None, font_px: int | None = None) -> None:
-        """`grid_lines` defaults to on when cells are at least 8 px; `axis_labels`
-        numbers columns and rows starting from that value (1 = the paper's x/y);
-        `font_px` sets the text size (default from cell_px, 11-18 px)."""
+                 background: Color = FREE, grid_lines: bool | None = None, font_px: int | None = None) -> None:
+        """`grid_lines` defaults to on when cells are at least 8 px; `font_px`
+        sets the text size (default from cell_px, 11-18 px)."""
         if cell_px < 1:
             raise ValueError(f"cell_px must be >= 1, got {cell_px}")
         self.grid = grid
         self.cell_px = int(cell_px)
         self.title = title
         self.grid_lines = cell_px >= 8 if grid_lines is None else grid_lines
-        self.axis_labels = axis_labels
         self._raster = np.empty((grid.rows, grid.cols, 3), dtype=np.uint8)
         self._raster[:] = background
         self._vectors: list[Callable[[ImageDraw.ImageDraw], None]] = []
         self._background = background
         self._font = _font(int(font_px) if font_px else max(11, min(18, self.cell_px // 2 + 4)))
         self._legend = Legend(self._font, TEXT)
-        self._pad = 28 if axis_labels is not None else 8
+        self._labels: list[MapLabel] = []
+        self._pad = 8
         self._origin = (self._pad, self._pad)
         self._view = MapView(grid, self.cell_px, self._font, TEXT)
         self._axes: Axes | None = None
@@ -206,20 +210,36 @@ class Canvas:
             cx, cy = self._offset(x, y)
             d.ellipse((cx - r, cy - r, cx + r, cy + r), outline=color, width=width)
         self._vectors.append(draw)
-        return self._add_legend(label, color, "line")
+        return self._add_legend(label, color, "ring")
 
-    def text(self, cell: Sequence[float], text: str, color: Color = TEXT) -> Canvas:
-        """A short label centred on a cell."""
-        x, y = self.cell_center_px(*cell)
+    def cross_m(self, north_m: float, east_m: float, color: Color = DISTURBANCE, *, size_px: float = 8,
+                label: str | None = None) -> Canvas:
+        """An X at a NED point (where something happened), white-edged so it
+        shows on any layer."""
+        x, y = self.world_px(north_m, east_m)
 
         def draw(d: ImageDraw.ImageDraw) -> None:
-            d.text(self._offset(x, y), text, fill=color, font=self._font, anchor="mm")
+            cx, cy = self._offset(x, y)
+            for ink, w in ((FREE, 6), (color, 3)):
+                d.line((cx - size_px, cy - size_px, cx + size_px, cy + size_px), fill=ink, width=w)
+                d.line((cx - size_px, cy + size_px, cx + size_px, cy - size_px), fill=ink, width=w)
         self._vectors.append(draw)
+        return self._add_legend(label, color, "cross")
+
+    def label_m(self, north_m: float, east_m: float, text: str, color: Color = TEXT) -> Canvas:
+        """A name beside a NED point, placed clear of the other names, the
+        named points (a cell or a dot about each) and the furniture (drawn
+        last, over everything)."""
+        self._labels.append(MapLabel(*self.world_px(north_m, east_m), text, color, max(5.0, self.cell_px / 2)))
         return self
 
     def legend(self, label: str, color: Color, kind: str = "box") -> Canvas:
         """Add a legend entry without drawing anything."""
         return self._add_legend(label, color, kind)
+
+    @property
+    def legend_labels(self) -> list[str]:
+        return [item.label for item in self._legend.items]
 
     # ---- map furniture ----------------------------------------------------------
 
@@ -276,14 +296,13 @@ class Canvas:
             self._axes.draw_metre_lines(md, self._view, METRE_LINE)
         for draw in self._vectors:
             draw(md)
-        draw_corner_items(raster, md, self._furniture, self._view, self._background)
+        furniture = draw_corner_items(raster, md, self._furniture, self._view, self._background)
+        draw_labels(md, self._labels, self._font, self.map_size_px, furniture)
         self._origin = (left, title_h + top)
         img.paste(raster, self._origin)
         d = ImageDraw.Draw(img)
         ox, oy = self._origin
         d.rectangle((ox - 1, oy - 1, ox + map_w, oy + map_h), outline=TEXT)
-        if self.axis_labels is not None:
-            self._draw_axis_labels(d)
         if self._axes is not None:
             self._axes.draw(d, self._view, self._origin)
         if self.title:
@@ -292,11 +311,7 @@ class Canvas:
         return img
 
     def save(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self.image().save(path, format="PNG")
-        log.info("wrote %s", path)
-        return path
+        return save_image(self.image(), path)
 
     # ---- internals ------------------------------------------------------------
 
@@ -356,18 +371,6 @@ class Canvas:
         for r in range(1, self.grid.rows):
             y = oy + r * self.cell_px
             d.line((ox, y, ox + map_w - 1, y), fill=GRID_LINE)
-
-    def _draw_axis_labels(self, d: ImageDraw.ImageDraw) -> None:
-        first = int(self.axis_labels or 0)
-        ox, oy = self._origin
-        map_w, map_h = self.map_size_px
-        step = max(1, int(np.ceil(24 / self.cell_px)))
-        for c in range(0, self.grid.cols, step):
-            x, _ = self.cell_center_px(0, c)
-            d.text((ox + x, oy + map_h + 4), str(c + first), fill=TEXT, font=self._font, anchor="mt")
-        for r in range(0, self.grid.rows, step):
-            _, y = self.cell_center_px(r, 0)
-            d.text((ox - 5, oy + y), str(r + first), fill=TEXT, font=self._font, anchor="rm")
 
 
 def side_by_side(images: Iterable[Image.Image], gap_px: int = 12,

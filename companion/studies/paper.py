@@ -3,7 +3,9 @@
 Writes figures in the style of the paper's Figs. 8-10 (grid, obstacles,
 inflated cells, path; start yellow, goal green) as fig8_n0.png, fig9_n1.png
 and fig10_n2.png, each with two panels: the paper's model (cross footprint,
-diagonal 1.4, Manhattan heuristic) and ours (disk footprint, octile). Prints a
+diagonal 1.4, Manhattan heuristic) and ours (disk footprint, octile). The
+axes are in metres: the map's cells are 1 m from 0, so the paper's column x
+(row y) lies between the ticks x - 1 and x (y - 1 and y). Prints a
 table in the style of its Table 1: our median time per plan next to the
 paper's MATLAB seconds.
 
@@ -75,8 +77,7 @@ def median_seconds(scenario: PlanScenario, runs: int, timer: Callable[[], float]
 def figure(results: list[tuple[str, PlanResult]], n: int, cell_px: int = 36):
     panels = []
     for label, result in results:
-        canvas = plan_canvas(result, cell_px=cell_px, axis_labels=1,
-                             title=f"n = {n} - {label}")
+        canvas = plan_canvas(result, cell_px=cell_px, tick_m=1.0, title=f"n = {n} - {label}")
         panels.append(canvas.image())
     return render.side_by_side(panels)
 

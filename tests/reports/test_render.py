@@ -5,7 +5,7 @@ import pytest
 from PIL import Image
 
 from companion.core.grid import GridSpec
-from companion.reports import map_furniture, render
+from companion.reports import map_furniture, map_labels, render
 
 GRID = GridSpec(0.0, 0.0, 1.0, rows=4, cols=6)
 PX = 10
@@ -90,7 +90,7 @@ def test_mask_of_the_wrong_shape_is_rejected():
 
 
 def test_save_writes_a_png_and_makes_the_directory(tmp_path):
-    canvas = render.Canvas(GRID, PX, title="t", axis_labels=1)
+    canvas = render.Canvas(GRID, PX, title="t")
     canvas.marker((0, 0), render.START, text="S", label="start").waypoints([(0, 0), (3, 5)])
     out = canvas.save(tmp_path / "sub" / "x.png")
     with Image.open(out) as img:
@@ -227,3 +227,59 @@ def test_font_px_sets_the_text_size():
     small = render.Canvas(GRID, PX, title="t").image()
     big = render.Canvas(GRID, PX, title="t", font_px=24).image()
     assert big.height > small.height
+
+
+# ---- names and marks ------------------------------------------------------------
+
+def test_names_beside_the_same_point_never_cover_each_other_the_furniture_or_leave_the_map():
+    # Given three names at one point near the map's north-east corner, under a scale bar there
+    canvas = render.Canvas(WIDE, 2, grid_lines=False).scale_bar(corner="upper right")
+    names = ("elephant-1 (african_elephant)", "elephant-2 (african_elephant)", "calf")
+    for name in names:
+        canvas.label_m(25.0, 265.0, name)
+    (bar,) = canvas._furniture
+    size = bar.size_px(canvas._view)
+    left, top = map_furniture.corner_box(canvas._view, "upper right", size)
+    bar_box = (left, top, left + size[0], top + size[1])
+
+    # When their places are worked out
+    sizes = [(float(len(name) * 7), 14.0) for name in names]
+    placed = map_labels.place(canvas._labels, sizes, canvas.map_size_px, [bar_box])
+
+    # Then no two overlap, none covers the point or the bar, and all are inside the map
+    boxes = [box for box, _ in placed]
+    x, y = canvas.world_px(25.0, 265.0)
+    point = (x - 5, y - 5, x + 5, y + 5)
+    map_w, map_h = canvas.map_size_px
+    for k, box in enumerate(boxes):
+        assert 0 <= box[0] and 0 <= box[1] and box[2] <= map_w and box[3] <= map_h
+        assert not map_labels.overlaps(box, point) and not map_labels.overlaps(box, bar_box)
+        assert not any(map_labels.overlaps(box, other) for other in boxes[k + 1:])
+
+
+def test_a_name_pushed_away_from_its_point_gets_a_leader_line():
+    # Given a point boxed in on every side of its first ring by other things
+    label = map_labels.MapLabel(100.0, 100.0, "x", (0, 0, 0), 5.0)
+    first_ring = map_labels.candidate_boxes(100.0, 100.0, 20.0, 10.0, 5.0)[:8]
+
+    # When its name is placed, Then it goes farther out, with a leader line
+    ((box, leader),) = map_labels.place([label], [(20.0, 10.0)], (400, 400), first_ring)
+    assert box not in first_ring and leader
+
+
+def test_a_cross_marks_its_point_and_every_mark_kind_has_its_legend_entry():
+    # Given a ring, a cross and a dot, each with a legend label
+    canvas = render.Canvas(WIDE, 2, grid_lines=False)
+    canvas.circle_m(0.0, 100.0, 20.0, render.CIRCLE, label="keep-out radius")
+    canvas.cross_m(10.0, 50.0, render.DISTURBANCE, label="disturbance")
+    canvas.point_m(-20.0, 0.0, render.ANIMAL, label="animal")
+
+    # When it is drawn
+    img = canvas.image()
+
+    # Then the cross's colour is at its point, and the legend lists each mark once, in order
+    x, y = canvas.world_px(10.0, 50.0)
+    ox, oy = canvas._origin
+    assert img.getpixel((int(x + ox), int(y + oy))) == render.DISTURBANCE
+    assert canvas.legend_labels == ["keep-out radius", "disturbance", "animal"]
+    assert [i.kind for i in canvas._legend.items] == ["ring", "cross", "dot"]
