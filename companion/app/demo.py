@@ -71,10 +71,10 @@ from companion.configfiles.reader import load_yaml
 from companion.core.config import CompanionConfig, MissionConfig, config_from_mapping
 from companion.core.errors import ConfigError, InvalidInput
 from companion.core.mission_check import check_mission_flyable
+from companion.reports.demo_map import draw_map
 from companion.reports.demo_report import (
     build_report,
     demo_exit_code,
-    draw_map,
     flown_config_path,
     replay_command,
     summary_table,

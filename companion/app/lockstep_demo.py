@@ -29,10 +29,10 @@ from pathlib import Path
 from companion.app.lockstep import companion_config, companion_time, fly
 from companion.configfiles.loader import load_config
 from companion.configfiles.reader import load_species
+from companion.reports.demo_map import draw_map
 from companion.reports.demo_report import (
     build_report,
     demo_exit_code,
-    draw_map,
     flown_config_path,
     replay_command,
     summary_table,

@@ -3,7 +3,7 @@ report plus the companion's part (companion.reports.flight_monitor).
 
     report = build_report(sim_report, monitor.companion_part(), mode="udp", ...)
     print(summary_table(report))
-    draw_map(report, "out/demo_map.png")
+    draw_map(report, "out/demo_map.png")      # companion.reports.demo_map
 
 Top-level keys (the SITL's report keys stay as they are): `mission_complete`
 (bool), `interrupted` (bool: Ctrl-C ended the flight early; report, map and
@@ -34,18 +34,10 @@ from typing import Any
 
 import yaml
 
-from companion.core.grid import GridSpec
-from companion.reports import render
-
 log = logging.getLogger(__name__)
 
 REQUIRED_KEYS = ("mission_complete", "disturbances", "protocol_events", "flight_time_s", "animals",
                  "planning_latency_ms", "setpoint_rate_hz", "safety_events")
-MAP_MAX_PX = 900
-MAP_PAD_M = 40.0
-MAP_FONT_PX = 14
-CAUTION_LEGEND: tuple[int, int, int] = (190, 190, 190)
-SPECIES_COLORS = [(200, 60, 40), (140, 80, 20), (120, 40, 160), (20, 130, 130), (200, 120, 0)]
 
 
 def build_report(sim_report: dict, companion: dict, *, interrupted: bool | None = None, **extra: Any) -> dict:
@@ -198,72 +190,3 @@ def _fmt(value, spec: str) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
     return format(value, spec)
-
-
-def draw_map(report: dict, path: str | Path, max_px: int = MAP_MAX_PX) -> Path:
-    """North-up map: the flown trajectory (ground truth when the SITL gave
-    one), the animal tracks the companion received, keep-out circles at each
-    track's position of closest approach (and its 2x caution ring), sampled
-    planned paths and the survey waypoints; metre axes (local NED about the
-    EKF origin), a scale bar and a north arrow."""
-    comp = report.get("companion") or {}
-    m = comp.get("map") or {}
-    truth = [[p[1], p[2]] for p in ((report.get("path") or {}).get("track") or [])]
-    flown = truth or [[p[1], p[2]] for p in m.get("vehicle", [])]
-    tracks = m.get("tracks", {})
-    plans = m.get("plans", [])
-    waypoints = [[w[0], w[1]] for w in m.get("waypoints", [])]
-    points = list(flown) + waypoints + [q for plan in plans for q in plan]
-    for t in tracks.values():
-        points += [[p[1], p[2]] for p in t["points"]]
-        if t.get("at_closest_ne"):
-            n, e = t["at_closest_ne"]
-            r = t["alert_radius_m"]
-            points += [[n - r, e - r], [n + r, e + r]]
-    if not points:
-        points = [[0.0, 0.0]]
-    n_lo = min(p[0] for p in points) - MAP_PAD_M
-    n_hi = max(p[0] for p in points) + MAP_PAD_M
-    e_lo = min(p[1] for p in points) - MAP_PAD_M
-    e_hi = max(p[1] for p in points) + MAP_PAD_M
-    cell = max(n_hi - n_lo, e_hi - e_lo) / max_px
-    grid = GridSpec(n_lo, e_lo, cell, max(1, math.ceil((n_hi - n_lo) / cell)),
-                    max(1, math.ceil((e_hi - e_lo) / cell)))
-    demo = report.get("demo") or {}
-    title = (f"{report.get('scenario', '')} ({report.get('flavor', '')}"
-             f"{', classic A*' if demo.get('classic') else ''}): disturbances {report.get('disturbances')}, "
-             f"mission {'complete' if report.get('mission_complete') else 'incomplete'}")
-    canvas = render.Canvas(grid, cell_px=1, title=title, font_px=MAP_FONT_PX).axes()
-    species_color: dict[str, tuple[int, int, int]] = {}
-    for t in tracks.values():
-        color = species_color.setdefault(t["species"], SPECIES_COLORS[len(species_color) % len(SPECIES_COLORS)])
-        if t.get("at_closest_ne"):
-            n, e = t["at_closest_ne"]
-            canvas.circle_m(n, e, 2 * t["alert_radius_m"], _light(color), width=1)
-            canvas.circle_m(n, e, t["alert_radius_m"], color, width=2)
-    for k, plan in enumerate(plans):
-        if len(plan) >= 2:
-            canvas.path_m(plan, (150, 170, 230), width=1, label="planned paths" if k == 0 else None)
-    for t in tracks.values():
-        color = species_color[t["species"]]
-        pts = [[p[1], p[2]] for p in t["points"]]
-        if len(pts) >= 2:
-            canvas.path_m(pts, color, width=2)
-        elif pts:
-            canvas.point_m(pts[0][0], pts[0][1], color, radius_px=3)
-    for name, color in species_color.items():
-        canvas.legend(f"{name}: track, keep-out", color, "line")
-    if species_color:
-        canvas.legend("caution ring (2x keep-out, paler)", CAUTION_LEGEND, "line")
-    if len(flown) >= 2:
-        canvas.path_m(flown, render.PATH, width=3, label="flown")
-    for k, (n, e) in enumerate(waypoints):
-        canvas.point_m(n, e, render.GOAL, radius_px=6, label="waypoints" if k == 0 else None)
-    if flown:
-        canvas.point_m(flown[0][0], flown[0][1], render.START, radius_px=6, label="take-off")
-    canvas.scale_bar().north_arrow()      # drawn last, in the emptiest corners
-    return canvas.save(path)
-
-
-def _light(color: tuple[int, int, int]) -> tuple[int, int, int]:
-    return tuple(int(c + (255 - c) * 0.6) for c in color)

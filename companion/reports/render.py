@@ -42,7 +42,6 @@ from PIL import Image, ImageDraw, ImageFont
 
 from companion.core.grid import GridSpec
 from companion.reports.legend import Legend
-from companion.reports.map_labels import MapLabel, draw_labels
 from companion.reports.map_furniture import (
     Axes,
     Color,
@@ -55,6 +54,7 @@ from companion.reports.map_furniture import (
     nice_floor,
     nice_step,
 )
+from companion.reports.map_labels import MapLabel, draw_labels
 
 log = logging.getLogger(__name__)
 

@@ -28,8 +28,8 @@ from companion.core.config import (
     config_from_mapping,
 )
 from companion.replay.rerun import replay_own
+from companion.reports.demo_map import MAP_MAX_PX, map_marks
 from companion.reports.demo_report import (
-    MAP_MAX_PX,
     REQUIRED_KEYS,
     build_report,
     config_mapping,
@@ -92,6 +92,9 @@ def test_report_carries_the_map_data(lockstep_demo):
     assert [w[:2] for w in m["waypoints"]] == [[0.0, 60.0], [0.0, 150.0]]
     (track,) = m["tracks"].values()
     assert track["species"] == "koala" and track["points"]
+    # and the map rings and names the koala once, where the judge had it (resting 140 m south of the line)
+    (koala,) = map_marks(report).animals
+    assert (koala.animal_id, koala.north_m, koala.east_m, koala.keepout_m) == ("koala-1", -140.0, 100.0, 50.0)
 
 
 def map_frame(image) -> tuple[int, int, int, int]:

@@ -3,6 +3,7 @@ SITL's ground truth judges every flight, independent of what the companion
 believes. Given a scenario / When the companion flies it / Then ..."""
 
 import dataclasses
+import math
 
 import pytest
 
@@ -48,6 +49,11 @@ def test_classic_astar_of_the_paper_disturbs_the_herd(flavor):
     assert result.mission_complete
     assert result.report["disturbances"] > 0
     assert any(animal.startswith("elephant") for animal, _ in disturbed(result.report))
+
+    # And each disturbance says where: the drone on the flight line, at its horizontal distance from the animal
+    for event in result.report["events"]["disturbances"]:
+        (dn, de, _), (an, ae, _) = event["drone_ned"], event["animal_ned"]
+        assert abs(dn) < 5.0 and math.hypot(dn - an, de - ae) == pytest.approx(event["horizontal_m"], abs=0.02)
 
 
 @BOTH
