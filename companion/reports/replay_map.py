@@ -1,6 +1,8 @@
 """The `companion replay --png` map: the flown track, the overlay's animals
-with their alert radius (red when disturbed), the closest approaches and,
-when the core ran, the companion's setpoints along the track."""
+(named, with their species) and their alert radius (red when disturbed), the
+closest approaches, an X where the drone entered a keep-out for each
+disturbance and, when the core ran, the companion's setpoints along the
+track; metre axes (the log's local NED), a scale bar and a north arrow."""
 
 from __future__ import annotations
 
@@ -39,7 +41,7 @@ def draw_replay(result, max_px: int = 800) -> render.Canvas:
     title = f"{Path(t.file).name}: {t.source}"
     if x is not None:
         title += f"; {disturbed} of {len(x.animals)} animals disturbed"
-    canvas = render.Canvas(grid, cell_px, title=title, grid_lines=False)
+    canvas = render.Canvas(grid, cell_px, title=title, grid_lines=False).axes()
     canvas.path_m(np.column_stack((t.north_m, t.east_m)), render.PATH, width=2, label="flown track")
     canvas.point_m(float(t.north_m[0]), float(t.east_m[0]), render.START, radius_px=5, label="start")
     canvas.point_m(float(t.north_m[-1]), float(t.east_m[-1]), render.GOAL, radius_px=5, label="end")
@@ -55,10 +57,14 @@ def draw_replay(result, max_px: int = 800) -> render.Canvas:
         canvas.circle_m(n, e, a.alert_radius_m, color, width=2,
                         label="alert radius (disturbed)" if a.disturbed else "alert radius (not disturbed)")
         canvas.point_m(n, e, render.ANIMAL, radius_px=4, label="animal")
-        # Canvas.text places by (fractional) cell: centre of cell (r, c) is r + 0.5.
-        row = (n - grid.origin_north_m) / grid.cell_m - 0.5 + 12 / cell_px   # 12 px above the dot
-        col = (e - grid.origin_east_m) / grid.cell_m - 0.5
-        canvas.text((row, col), a.animal_id, render.TEXT)
         dn, de, _dd = a.drone_at_closest_ned
         canvas.point_m(dn, de, render.WAYPOINT, radius_px=3, label="closest approach")
+        for event in a.events:
+            # the first step inside: the exposure's own sample of the drone
+            k = min(int(np.searchsorted(x.time_s, event.start_s)), len(x.time_s) - 1)
+            canvas.cross_m(float(x.drone_ned[k, 0]), float(x.drone_ned[k, 1]), render.DISTURBANCE,
+                           label="disturbance: where the drone entered")
+    canvas.scale_bar().north_arrow()
+    for a, n, e in rings:
+        canvas.label_m(n, e, f"{a.animal_id} ({a.species})")
     return canvas
