@@ -106,8 +106,8 @@ class ReportBuilder:
         """The autopilot triggered a failsafe (e.g. what="offboard control lost",
         mode="rtl"), saying `statustext`, with the drone at `drone_ned`."""
         where = None if drone_ned is None else {
-            "north_m": round(float(drone_ned[0]), 2), "east_m": round(float(drone_ned[1]), 2),
-            "alt_m": round(-float(drone_ned[2]), 2)}
+            "north_m": round(float(drone_ned[0]), 2) + 0.0, "east_m": round(float(drone_ned[1]), 2) + 0.0,
+            "alt_m": round(-float(drone_ned[2]), 2) + 0.0}   # + 0.0: no "-0.0"
         self._failsafes.append({"t_s": round(float(t_s), 3), "what": str(what), "mode": mode,
                                 "statustext": str(statustext), "position": where})
 

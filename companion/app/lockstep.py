@@ -31,6 +31,7 @@ from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.driver import Driver, Port
 from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import MemoryPipe
+from companion.reports.incidents import event_record, incidents
 from sim.world import World
 
 log = logging.getLogger(__name__)
@@ -72,6 +73,7 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         classic: bool = False, time_limit_s: float | None = None, record_to=None,
         world_hook: Callable[[World, Node], None] | None = None,
         drop_telemetry: Callable[[float], bool] | None = None,
+        drop_commands: Callable[[float], bool] | None = None,
         param_overrides: dict[str, float] | None = None,
         progress: Callable[[World, Node], None] | None = None,
         timing_clock: Callable[[], float] | None = None,
@@ -83,7 +85,7 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     use it to cut telemetry, switch modes, ...); `progress(world, node)`
     after it. `record_to` is a .tlog path for every packet in and out.
     `drop_telemetry(sim_time_s)` true: what the World sent is lost on the
-    way. `timing_clock` times every plan (Plan.timings_ms). `species`: the
+    way; `drop_commands(sim_time_s)` true: what the companion sent is. `timing_clock` times every plan (Plan.timings_ms). `species`: the
     table the caller already loaded with `config` (else read from its species_file).
     `hold_after_complete_s`: a `hold` final action keeps station this long
     after the survey, not until the time limit (sweeps: the flight's record
@@ -100,7 +102,7 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     node = Node(companion_config(scenario, config, classic=classic), species, timing_clock)
     recorder = TlogRecorder(record_to) if record_to is not None else None
     bridge = CompanionBridge(node)
-    pipe = world_pipe(world, drop_telemetry)
+    pipe = world_pipe(world, drop_telemetry, drop_commands=drop_commands)
     driver = Driver(bridge, [Port("autopilot", pipe, bridge.codec.decode_packets)],
                     record=(lambda t, raw, _out: recorder.record(t, raw)) if recorder else None,
                     before_tick=(lambda _now: world_hook(world, node)) if world_hook else None)
@@ -138,10 +140,11 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
 
 
 def world_pipe(world: World, drop_telemetry: Callable[[float], bool] | None = None,
-               endpoint: str = "companion") -> MemoryPipe:
+               endpoint: str = "companion", *, drop_commands: Callable[[float], bool] | None = None) -> MemoryPipe:
     """The companion's end of a byte pipe to `world`'s `endpoint`: what it
-    sends the World handles at once; waiting on it steps the World by the
-    wait (whole physics steps), then takes what the World sent meanwhile."""
+    sends the World handles at once (unless `drop_commands(sim time)`);
+    waiting on it steps the World by the wait (whole physics steps), then
+    takes what the World sent meanwhile (unless `drop_telemetry(sim time)`)."""
     def advance(timeout_s: float) -> None:
         for _ in range(max(1, round(timeout_s / world.dt))):
             world.step()
@@ -149,7 +152,11 @@ def world_pipe(world: World, drop_telemetry: Callable[[float], bool] | None = No
         if drop_telemetry is None or not drop_telemetry(world.now):
             pipe.put(inbound)
 
-    pipe = MemoryPipe(f"sim world ({endpoint})", on_send=lambda raw: world.feed(raw, endpoint), on_wait=advance)
+    def send(raw: bytes) -> None:
+        if drop_commands is None or not drop_commands(world.now):
+            world.feed(raw, endpoint)
+
+    pipe = MemoryPipe(f"sim world ({endpoint})", on_send=send, on_wait=advance)
     return pipe
 
 
@@ -160,8 +167,9 @@ def _settled(world: World) -> bool:
 
 
 def flight_report(world: World, node: Node, *, interrupted: bool = False) -> dict:
-    """The SITL's ground-truth report plus what the companion knows
-    (`interrupted`: Ctrl-C ended the flight early)."""
+    """The SITL's ground-truth report plus what the companion knows, and
+    every failsafe, hold and stop with when, where and why (`incidents`,
+    companion.reports.incidents); `interrupted`: Ctrl-C ended the flight early."""
     report = world.report_dict()
     report["mission_complete"] = node.mission is not None and node.mission.done
     report["interrupted"] = interrupted
@@ -173,8 +181,9 @@ def flight_report(world: World, node: Node, *, interrupted: bool = False) -> dic
         "decision_changes": node.navigator.decision_changes,
         "counters": dict(node.counters),
         "track_rejections": node.tracks.rejections,
-        "events": [{"time_s": round(t - EPOCH_S, 3), "text": text} for t, text in node.events],
+        "events": [event_record(e, EPOCH_S, EPOCH_S) for e in node.events],
         "keepout_emergencies": [[round(a - EPOCH_S, 3), round(b - EPOCH_S, 3)]
                                 for a, b in node.navigator.emergency.episodes],
     }
+    report["incidents"] = incidents(report["events"]["failsafes"], report["companion"]["events"])
     return report

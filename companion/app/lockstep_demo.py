@@ -26,7 +26,7 @@ import sys
 import time
 from pathlib import Path
 
-from companion.app.lockstep import companion_config, companion_time, fly
+from companion.app.lockstep import EPOCH_S, companion_config, companion_time, fly
 from companion.configfiles.loader import load_config
 from companion.configfiles.reader import load_species
 from companion.reports.demo_map import draw_map
@@ -52,7 +52,7 @@ def fly_lockstep(args: argparse.Namespace, record: Path | None) -> int:
     loaded = load_config(args.config) if args.config else None
     config = loaded.config if loaded else None
     species = loaded.species if loaded else load_species()
-    monitor = FlightMonitor(species)
+    monitor = FlightMonitor(species, sim_epoch_s=EPOCH_S)
     next_print = [time.monotonic() + PROGRESS_EVERY_S]
 
     def progress(world, node) -> None:

@@ -22,6 +22,7 @@ from collections.abc import Callable
 
 from companion.core.config import CompanionConfig
 from companion.core.detector_clock import DetectorClocks
+from companion.core.events import NodeEvent
 from companion.core.flavor import Flavor, flavor_for
 from companion.core.frames import GeoOrigin
 from companion.core.messages import (
@@ -44,10 +45,9 @@ from companion.core.tracks import TrackRejected, TrackTable
 
 log = logging.getLogger(__name__)
 
-# MAV_SEVERITY and MAV_STATE (common.xml / minimal.xml).
+# MAV_SEVERITY, MAV_STATE and MAV_RESULT (common.xml / minimal.xml).
 SEVERITY_WARNING, SEVERITY_NOTICE, SEVERITY_INFO = 4, 5, 6
-MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 3, 4
-MAV_RESULT_ACCEPTED = 0
+MAV_STATE_STANDBY, MAV_STATE_ACTIVE, MAV_RESULT_ACCEPTED = 3, 4, 0
 
 RETRY_S = 1.0               # re-send a command the autopilot has not acted on
 STREAM_REQUEST_S = 2.0      # re-ask for telemetry until it flows
@@ -74,7 +74,7 @@ class Node:
         self.home_ned: tuple[float, float, float] | None = None
         self.mission: MissionProgress | None = None
         self.counters: Counter[str] = Counter()
-        self.events: list[tuple[float, str]] = []      # (time, what) for reports
+        self.events: list[NodeEvent] = []      # what we said and the autopilot said, for reports
         self._out: list[NodeOutput] = []
         self._next_heartbeat_s = -math.inf
         self._next_setpoint_s = -math.inf
@@ -120,6 +120,7 @@ class Node:
                 log.info("autopilot answered command %d with result %d", value.command, value.result)
         elif isinstance(value, StatusText):
             log.info("autopilot says: %s", value.text)
+            self.events.append(NodeEvent(now, value.text, None, self.position, now - self.position_received_s, True))
 
     def handle_rejected(self, kind: str, reason: str, now: float) -> None:
         """The codec rejected a message (bad values): count it by type, carry
@@ -259,10 +260,9 @@ class Node:
         self._say(now, SEVERITY_INFO, f"Companion: mission started, {len(goals)} waypoints")
 
     def _fly_mission(self, now: float) -> None:
-        """Survey (MISSION), then keep station at the last goal (HOLDING, the
-        `hold` final action), or keep station until landing is safe
-        (FINISHING): the companion keeps every animal out of reach until the
-        very end, so an animal walking at a hovering drone is escaped."""
+        """Survey (MISSION), then keep station at the last goal (HOLDING, the `hold` final action), or
+        keep station until landing is safe (FINISHING): the companion keeps every animal out of reach
+        until the very end, so an animal walking at a hovering drone is escaped."""
         if now < self._next_setpoint_s:
             return
         mission = self.mission
@@ -290,7 +290,7 @@ class Node:
                                    self.yaw_rad, self.last_setpoint)
         self._plan_for = goal
         if step.announce:
-            self._say(now, int(step.decision.severity), step.decision.text)
+            self._say(now, int(step.decision.severity), step.decision.text, step.decision.reason)
         if step.setpoint is not None:
             self._stream(now, step.setpoint)
         return step
@@ -376,11 +376,11 @@ class Node:
         decision = decision_for(reason, **details)
         if decision.action is Action.STOP_COMMANDING:
             self.phase = Phase.STOPPED
-        self._say(now, int(decision.severity), decision.text)
+        self._say(now, int(decision.severity), decision.text, reason)
 
-    def _say(self, now: float, severity: int, text: str) -> None:
+    def _say(self, now: float, severity: int, text: str, reason: Reason | None = None) -> None:
         text = text[:50]
-        self.events.append((now, text))
+        self.events.append(NodeEvent(now, text, reason, self.position, now - self.position_received_s))
         (log.warning if severity <= SEVERITY_WARNING else log.info)("%s", text)
         self._out.append(OperatorText(severity, text))
 

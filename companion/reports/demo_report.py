@@ -13,6 +13,9 @@ vs its keep-out, ground truth; the summary table leads with the horizontal
 one, which the judge decides on), `planning_latency_ms` (p50 / p99 / max / count of the
 companion's replans, wall clock), `setpoint_rate_hz` (achieved during the
 mission), `safety_events` (the companion's safety decisions as announced),
+`incidents` (every failsafe, hold and stop: when, where and why, from the
+autopilot's STATUSTEXT and the companion's safety reason;
+companion.reports.incidents),
 and `companion` (everything else the companion knows, including the map
 data: its own position track, the animal tracks it received, sampled plans).
 
@@ -34,6 +37,8 @@ from typing import Any
 
 import yaml
 
+from companion.reports.incidents import incident_lines, incidents
+
 log = logging.getLogger(__name__)
 
 REQUIRED_KEYS = ("mission_complete", "disturbances", "protocol_events", "flight_time_s", "animals",
@@ -51,6 +56,8 @@ def build_report(sim_report: dict, companion: dict, *, interrupted: bool | None 
     report["planning_latency_ms"] = companion.get("planning_latency_ms")
     report["setpoint_rate_hz"] = companion.get("setpoint_rate_hz")
     report["safety_events"] = list(companion.get("safety_events", ()))
+    report["incidents"] = incidents((sim_report.get("events") or {}).get("failsafes", []),
+                                    list(companion.get("events", ())))
     report["companion"] = companion
     report["demo"] = dict(extra)
     for key in ("disturbances", "protocol_events", "flight_time_s", "animals"):
@@ -71,6 +78,7 @@ def summary_table(report: dict) -> str:
     lat = report.get("planning_latency_ms") or {}
     demo = report.get("demo") or {}
     mode = demo.get("mode", "")
+    kinds = [i["kind"] for i in report.get("incidents") or []]
     classic = " (classic A*, n = 0)" if demo.get("classic") else ""
     lines = [
         f"demo {report.get('scenario', '')} / {report.get('flavor', '')} / {mode}{classic}",
@@ -87,7 +95,9 @@ def summary_table(report: dict) -> str:
         f"  setpoint rate      {_fmt(report.get('setpoint_rate_hz'), '.1f')} Hz",
         f"  safety events      {len(report.get('safety_events') or [])}"
         + _reasons(report.get("safety_events") or []),
-        f"  failsafes          {report.get('failsafes')}",
+        f"  failsafes          {report.get('failsafes')}, holds {kinds.count('hold')}, stops {kinds.count('stop')}"
+        + ("  (when, what, where, why:)" if kinds else ""),
+        *incident_lines(report.get("incidents") or []),
     ]
     animals = report.get("animals") or []
     if animals:

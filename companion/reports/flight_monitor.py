@@ -4,10 +4,11 @@ progress line, report and map.
     monitor = FlightMonitor(species)
     ...after every tick: monitor.observe(node, now)
     monitor.progress_text(now)     # phase, waypoint k/N, closest approach so far
-    monitor.companion_part()       # JSON-ready: latency, setpoint rate, safety events, map data
+    monitor.companion_part()       # JSON-ready: latency, setpoint rate, safety events, events, map data
 
-It only reads the node (phase, mission, tracks, plan, last setpoint, events)
-and never changes it. Times in the output are seconds since the first
+It only reads the node (phase, mission, tracks, plan, last setpoint, events:
+what the companion and the autopilot said, when and where, as
+companion.reports.incidents.event_record keeps them) and never changes it. Times in the output are seconds since the first
 observation. Wall-clock planning times come from Plan.timings_ms, filled when
 the shell gives the planner a clock (companion.runtime.daemon does, and so does
 `companion demo --lockstep`).
@@ -21,9 +22,8 @@ from dataclasses import dataclass, field
 from companion.core.node import Node, Phase
 from companion.core.safety import TABLE as SAFETY_TABLE
 from companion.core.species import SpeciesTable
+from companion.reports.incidents import event_record
 
-# The navigator's announced decisions; the stops (STOP_COMMANDING) stay plain events.
-_SAFETY_TEXTS = {text: reason.value for reason, (action, text, _sev) in SAFETY_TABLE.items() if action.sends_setpoints}
 CLOSEST_EVERY_S = 0.2        # closest-approach bookkeeping (0.2 s at 5 m/s: 1 m)
 
 
@@ -40,8 +40,11 @@ class _TrackView:
 
 class FlightMonitor:
     def __init__(self, species: SpeciesTable, *, sample_s: float = 1.0, track_sample_s: float = 2.0,
-                 path_every_s: float = 5.0, max_paths: int = 300) -> None:
+                 path_every_s: float = 5.0, max_paths: int = 300, sim_epoch_s: float | None = None) -> None:
+        """`sim_epoch_s`: the node's clock is the sim's plus this (lockstep),
+        so events carry their exact sim time."""
         self.species = species
+        self.sim_epoch_s = sim_epoch_s
         self.sample_s = sample_s
         self.track_sample_s = track_sample_s
         self.path_every_s = path_every_s
@@ -120,12 +123,13 @@ class FlightMonitor:
             self._next_path_s = t + self.path_every_s
 
     def _observe_events(self, node: Node) -> None:
-        for time_s, text in node.events[self._events_seen:]:
-            item = {"time_s": round(time_s - self.t0, 3), "text": text}
+        assert self.t0 is not None                  # set by observe() first
+        for event in node.events[self._events_seen:]:
+            item = event_record(event, self.t0, self.sim_epoch_s)
             self.events.append(item)
-            reason = _SAFETY_TEXTS.get(text)
-            if reason is not None:
-                self.safety_events.append({**item, "reason": reason})
+            # The navigator's announced decisions; the stops (STOP_COMMANDING) stay plain events.
+            if event.reason is not None and SAFETY_TABLE[event.reason][0].sends_setpoints:
+                self.safety_events.append(item)
         self._events_seen = len(node.events)
 
     def _observe_tracks(self, node: Node, now: float, t: float) -> None:

@@ -25,6 +25,7 @@ from companion.core.telemetry import (
     Heartbeat,
     Px4AutoSubMode,
     Px4MainMode,
+    StatusText,
     px4_custom_mode,
 )
 
@@ -180,6 +181,26 @@ def test_a_mode_the_pilot_selects_stops_the_companion_and_it_never_takes_over_ag
     out = run(node, px4_heartbeat(Px4MainMode.OFFBOARD, 0, armed=True), 2.1, 5.0, down=-20.0)
     assert not [i for _, i in out if isinstance(i, (Setpoint, Command))]
     assert node.phase is Phase.STOPPED
+
+
+def test_every_stop_and_autopilot_statustext_is_kept_with_its_reason_and_where_the_vehicle_was():
+    # Given a node flying its mission 20 m up, over a position 1 s old
+    node = flying_px4_mission()
+    node.handle(position(1.9, north=3.0, east=40.0, down=-20.0), 2.0, AUTOPILOT)
+
+    # When the autopilot says it takes a failsafe, and then switches to its hold
+    node.handle(StatusText(2, "Failsafe: offboard control lost, rtl in 5 s"), 3.0, AUTOPILOT)
+    node.handle(px4_heartbeat(armed=True), 3.0, AUTOPILOT)
+
+    # Then the node keeps the autopilot's words, then its own stop with the safety table's reason,
+    # each where the vehicle was and on the autopilot's clock (the position's time plus its age)
+    heard, stop = node.events[-2:]
+    assert (heard.text, heard.autopilot, heard.reason) == ("Failsafe: offboard control lost, rtl in 5 s", True, None)
+    assert (stop.text, stop.autopilot, stop.reason) == ("Mode AUTO.LOITER: companion stopped", False,
+                                                        Reason.PILOT_MODE_CHANGE)
+    for event in (heard, stop):
+        assert (event.position.north_m, event.position.east_m, event.position.down_m) == (3.0, 40.0, -20.0)
+        assert event.autopilot_time_s == pytest.approx(2.9)
 
 
 def test_track_from_an_unconfigured_component_is_counted_and_never_used():
