@@ -88,7 +88,7 @@ def incident_lines(items: list[dict]) -> list[str]:
     for i in items:
         p = i.get("position")
         where = "position unknown" if p is None else (
-            f"N {p['north_m']:7.1f} E {p['east_m']:7.1f} alt {p['alt_m']:5.1f} m")
+            f"N {_d(p['north_m']):7.1f} E {_d(p['east_m']):7.1f} alt {_d(p['alt_m']):5.1f} m")
         t = "-" if i["sim_time_s"] is None else f"{i['sim_time_s']:.1f}"
         why = [f"companion: {i['companion_reason']}" if i["companion_reason"] else "",
                f"autopilot: \"{i['autopilot_text']}\"" if i["autopilot_text"] else ""]
@@ -100,6 +100,11 @@ def incident_lines(items: list[dict]) -> list[str]:
 
 def _m(value: float) -> float:
     return round(value, 2) + 0.0          # + 0.0: never "-0.0"
+
+
+def _d(value: float) -> float:
+    """`value` as shown to a decimetre, never "-0.0"."""
+    return round(value, 1) + 0.0
 
 
 def _heard_before(heard: list[dict], t: float | None) -> str | None:
