@@ -55,7 +55,7 @@ PX4_PARAMS: tuple[ParamSpec, ...] = (
        "6 Terminate 7 Disarm; 0-2 need RC, so without RC the RC-loss action "
        "NAV_RCL_ACT runs (PX4 PR #26289, v1.17)"),
     _i("NAV_RCL_ACT", 2, 0, 6, "RC loss action: 1 Hold 2 Return 3 Land 5 Terminate 6 Disarm"),
-    _f("COM_FAIL_ACT_T", 5.0, 0.0, 25.0, "failsafe: hold this long before the action, s"),
+    _f("COM_FAIL_ACT_T", 5.0, 0.0, 25.0, "failsafe: hold this long before the action, s (never for offboard loss)"),
     _f("COM_DISARM_PRFLT", 10.0, -1.0, 20.0, "auto-disarm if no takeoff after arming, s (<0 off)"),
     _f("COM_DISARM_LAND", 2.0, -1.0, 20.0, "auto-disarm after landing, s (<0 off)"),
     _f("MIS_TAKEOFF_ALT", 2.5, 0.0, 80.0, "takeoff altitude above home, m"),

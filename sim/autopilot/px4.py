@@ -11,8 +11,12 @@ PX4 (docs.px4.io/main/en/flight_modes/offboard.md, .../config/safety.md,
 * Offboard loss: after COM_OF_LOSS_T without a setpoint the COM_OBL_RC_ACT
   failsafe runs; its 0-2 (Position/Altitude/Manual) need RC, and with no RC
   PX4 v1.17 takes the RC-loss action NAV_RCL_ACT instead (PR #26289): Return
-  by default. Most failsafes first hold for COM_FAIL_ACT_T (5 s) "to give the
-  user time to notice" (safety.md), then act.
+  by default, at once: the COM_FAIL_ACT_T (5 s) hold-first delay is armed
+  only for failsafes added through CHECK_FAILSAFE with user takeover
+  allowed (commander/failsafe/framework.cpp checkFailsafe), and offboard
+  loss is a mode fallback (failsafe.cpp checkModeFallback,
+  fromOffboardLossActParam), so it never holds first. Real PX4 v1.17
+  without RC went to RTL about 1 s after the companion's last setpoint.
 * Arming is refused until the estimator has a position; auto-disarm after
   COM_DISARM_PRFLT (10 s) without takeoff and COM_DISARM_LAND (2 s) after
   landing (prearm_arm_disarm.md).
@@ -67,8 +71,6 @@ class Px4Logic(FlightLogic):
         self.last_setpoint_s: float | None = None
         self.stream_since_s: float | None = None
         self.offboard_target: ControlTarget | None = None
-        self._failsafe_action = None
-        self._failsafe_at_s: float | None = None
         self._taking_off = False
         self._takeoff_down_m = 0.0
         self._rtl_phase = "climb"
@@ -141,7 +143,6 @@ class Px4Logic(FlightLogic):
             if now - since < self.params["SIM_OFB_WARM_T"]:
                 return Decision(TEMPORARILY_REJECTED,
                                 "Switching to Offboard is currently not possible: stream too short")
-        self._clear_failsafe()
         self._switch(now, state, mode)
         return Decision(ACCEPTED)
 
@@ -153,7 +154,6 @@ class Px4Logic(FlightLogic):
         if math.isfinite(altitude_amsl_m):
             height = altitude_amsl_m - home_amsl_m
         home_down = self.home_ned[2] if self.home_ned else state.down_m
-        self._clear_failsafe()
         self._switch(now, state, Mode.TAKEOFF)
         self._takeoff_down_m = home_down - max(height, 1.0)
         return Decision(ACCEPTED)
@@ -169,7 +169,6 @@ class Px4Logic(FlightLogic):
         """MAV_CMD_DO_REPOSITION: Hold mode, flying to (and then holding) a new point."""
         if not self.armed or self._landed(state):
             return Decision(TEMPORARILY_REJECTED, "Reposition denied: not flying")
-        self._clear_failsafe()
         self._switch(now, state, Mode.HOLD)
         self._hold_goal = (north_m, east_m, down_m)
         if yaw_rad is not None:
@@ -182,9 +181,6 @@ class Px4Logic(FlightLogic):
         self._taking_off = mode == Mode.TAKEOFF
 
     # --- failsafe ----------------------------------------------------------------------
-    def _clear_failsafe(self) -> None:
-        self._failsafe_action, self._failsafe_at_s = None, None
-
     def _resolve_offboard_loss_action(self):
         action = self.OBL_ACTIONS.get(int(self.params["COM_OBL_RC_ACT"]), Mode.RTL)
         if action in self.NEEDS_RC:     # no RC in the sim: the RC-loss action runs
@@ -193,19 +189,12 @@ class Px4Logic(FlightLogic):
 
     def _trigger_failsafe(self, now: float, state: QuadState, what: str, action) -> None:
         name = action.value if isinstance(action, Mode) else action
-        delay = self.params["COM_FAIL_ACT_T"]
-        hold_first = delay > 0 and action not in (Mode.HOLD, "disarm", "terminate") and not self._landed(state)
-        text = f"Failsafe: {what}, {name}" + (f" in {delay:g} s" if hold_first else "")   # fits STATUSTEXT
+        text = f"Failsafe: {what}, {name}"      # fits STATUSTEXT
         self.failsafes.append((now, f"{what}: {name}", text))
         self.say(SEVERITY_CRITICAL, text)
-        if hold_first:
-            self._switch(now, state, Mode.HOLD)
-            self._failsafe_action, self._failsafe_at_s = action, now + delay
-        else:
-            self._apply_failsafe(now, state, action)
+        self._apply_failsafe(now, state, action)
 
     def _apply_failsafe(self, now: float, state: QuadState, action) -> None:
-        self._clear_failsafe()
         if action == "disarm":
             self._do_disarm(now, "Disarmed by failsafe")
         elif action == "terminate":
@@ -223,8 +212,6 @@ class Px4Logic(FlightLogic):
         if self.mode == Mode.OFFBOARD and not self.offboard_signal(now):
             self._trigger_failsafe(now, state, "offboard control lost",
                                    self._resolve_offboard_loss_action())
-        if self._failsafe_at_s is not None and now >= self._failsafe_at_s:
-            self._apply_failsafe(now, state, self._failsafe_action)
         self._auto_disarm(now, state)
         if not self.armed:
             return None

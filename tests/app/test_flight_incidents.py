@@ -15,7 +15,7 @@ from sim.scenario import load_scenario
 
 SHORT = Path(__file__).resolve().parents[1] / "data" / "short_survey.yaml"
 CUT_AT_S = 40.0          # sim time: on the survey line, between the two waypoints
-FAILSAFE_TEXT = "Failsafe: offboard control lost, rtl in 5 s"
+FAILSAFE_TEXT = "Failsafe: offboard control lost, rtl"
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +63,7 @@ def test_the_companions_stop_says_its_safety_reason_and_the_autopilot_text_that_
     (stop,) = by_kind(result.report["incidents"], "stop")
     assert failsafe["sim_time_s"] <= stop["sim_time_s"] <= failsafe["sim_time_s"] + 1.1   # the next HEARTBEAT
     assert stop["companion_reason"] == "pilot_mode_change"
-    assert stop["what"] == "Mode AUTO.LOITER: companion stopped"
+    assert stop["what"] == "Mode AUTO.RTL: companion stopped"
     assert stop["autopilot_text"] == FAILSAFE_TEXT
     assert stop["position"]["alt_m"] == pytest.approx(20.0, abs=1.0)
     assert stop["position"]["east_m"] == pytest.approx(failsafe["position"]["east_m"], abs=6.0)
@@ -93,4 +93,4 @@ def test_the_demo_report_and_its_summary_table_carry_them_too(cut_off):
     assert "offboard control lost -> rtl" in line and f'autopilot: "{FAILSAFE_TEXT}"' in line
     assert " alt  20.0 m" in line and "N " in line and " E " in line
     (line,) = [ln for ln in text.splitlines() if " stop " in ln]
-    assert "companion: pilot_mode_change" in line and "Mode AUTO.LOITER: companion stopped" in line
+    assert "companion: pilot_mode_change" in line and "Mode AUTO.RTL: companion stopped" in line

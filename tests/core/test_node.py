@@ -189,13 +189,13 @@ def test_every_stop_and_autopilot_statustext_is_kept_with_its_reason_and_where_t
     node.handle(position(1.9, north=3.0, east=40.0, down=-20.0), 2.0, AUTOPILOT)
 
     # When the autopilot says it takes a failsafe, and then switches to its hold
-    node.handle(StatusText(2, "Failsafe: offboard control lost, rtl in 5 s"), 3.0, AUTOPILOT)
+    node.handle(StatusText(2, "Failsafe: offboard control lost, rtl"), 3.0, AUTOPILOT)
     node.handle(px4_heartbeat(armed=True), 3.0, AUTOPILOT)
 
     # Then the node keeps the autopilot's words, then its own stop with the safety table's reason,
     # each where the vehicle was and on the autopilot's clock (the position's time plus its age)
     heard, stop = node.events[-2:]
-    assert (heard.text, heard.autopilot, heard.reason) == ("Failsafe: offboard control lost, rtl in 5 s", True, None)
+    assert (heard.text, heard.autopilot, heard.reason) == ("Failsafe: offboard control lost, rtl", True, None)
     assert (stop.text, stop.autopilot, stop.reason) == ("Mode AUTO.LOITER: companion stopped", False,
                                                         Reason.PILOT_MODE_CHANGE)
     for event in (heard, stop):

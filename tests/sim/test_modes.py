@@ -184,9 +184,13 @@ def test_px4_offboard_flies_the_latest_setpoint():
 
 # ---------------------------------------------------------------- PX4 offboard loss
 
-def test_px4_offboard_loss_without_rc_holds_then_returns_by_default():
-    # Given PX4 airborne in OFFBOARD and no RC
-    logic, t = airborne_px4_in_offboard()
+@pytest.mark.parametrize("fail_act_t", [5.0, 0.0])
+def test_px4_offboard_loss_without_rc_returns_at_once_whatever_the_failsafe_delay(fail_act_t):
+    """Offboard loss is a mode fallback in PX4's failsafe framework: the
+    COM_FAIL_ACT_T hold-first delay never applies to it (real v1.17 without RC:
+    RTL about 1 s after the last setpoint)."""
+    # Given PX4 airborne in OFFBOARD, no RC, COM_FAIL_ACT_T 5 s (the default) or 0
+    logic, t = airborne_px4_in_offboard(COM_FAIL_ACT_T=fail_act_t)
 
     # When the setpoints stop
     loss_t = logic.params["COM_OF_LOSS_T"]
@@ -195,25 +199,10 @@ def test_px4_offboard_loss_without_rc_holds_then_returns_by_default():
     run(logic, AIR, t, t + loss_t - 0.05)
     assert logic.mode == Mode.OFFBOARD
 
-    # And then holds for the failsafe delay
-    run(logic, AIR, t + loss_t - 0.05, t + loss_t + 0.2)
-    assert logic.mode == Mode.HOLD              # the COM_FAIL_ACT_T hold first
-
-    # And then returns, recording an offboard failsafe
-    run(logic, AIR, t + loss_t + 0.2, t + loss_t + logic.params["COM_FAIL_ACT_T"] + 0.1)
+    # And then returns straight away, with no Hold first, recording an offboard failsafe
+    run(logic, AIR, t + loss_t - 0.05, t + loss_t + 0.1)
     assert logic.mode == Mode.RTL
     assert logic.failsafes and "offboard" in logic.failsafes[0][1]
-
-
-def test_px4_offboard_loss_goes_straight_to_rtl_when_the_failsafe_delay_is_zero():
-    # Given PX4 airborne in OFFBOARD with no failsafe delay
-    logic, t = airborne_px4_in_offboard(COM_FAIL_ACT_T=0.0)
-
-    # When the setpoints stop for over a second
-    run(logic, AIR, t, t + 1.2)
-
-    # Then it returns at once
-    assert logic.mode == Mode.RTL
 
 
 @pytest.mark.parametrize("obl, rcl, expected", [
@@ -232,20 +221,6 @@ def test_px4_offboard_loss_action_follows_com_obl_rc_act_then_nav_rcl_act(obl, r
 
     # Then it switches to the mode the parameters name
     assert logic.mode == expected
-
-
-def test_px4_a_mode_change_during_the_failsafe_hold_cancels_the_return():
-    # Given PX4 holding in the failsafe delay after losing its setpoints
-    logic, t = airborne_px4_in_offboard()
-    run(logic, AIR, t, t + 1.2)
-    assert logic.mode == Mode.HOLD
-
-    # When LAND is asked
-    assert logic.set_mode(t + 1.2, AIR, Mode.LAND).accepted
-
-    # Then it lands and never returns
-    run(logic, AIR, t + 1.2, t + 8.0)
-    assert logic.mode == Mode.LAND
 
 
 # ---------------------------------------------------------------- PX4 takeoff

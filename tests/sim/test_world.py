@@ -135,27 +135,23 @@ def report_alt_max(world):
     return world.report_dict()["path"]["max_altitude_m"]
 
 
-def test_px4_offboard_loss_with_the_default_failsafe_delay_holds_first_then_returns():
-    # Given PX4 airborne in OFFBOARD, with the default failsafe delay
+def test_px4_offboard_loss_with_the_default_failsafe_delay_returns_at_once():
+    # Given PX4 airborne in OFFBOARD, with the default failsafe delay (which offboard loss skips)
     world, c = airborne_px4()
 
     # When the setpoints stop
     stop = world.now
     c.pump(1.2)
 
-    # Then it holds within 1.2 s
-    assert world.autopilot.logic.mode.value == "hold"
-    assert world.autopilot.logic.failsafes[0][0] - stop <= 1.2
-
-    # And then returns, saying so in a STATUSTEXT
-    c.pump(5.0)
+    # Then it returns within 1.2 s, saying so in a STATUSTEXT
     assert world.autopilot.logic.mode.value == "rtl"
+    assert world.autopilot.logic.failsafes[0][0] - stop <= 1.2
     said = [m.text for m in c.messages("STATUSTEXT") if "Failsafe" in m.text]
     assert said
 
     # And the report's failsafe says what was said then and where the drone was (10 m up, over the origin)
     (failsafe,) = world.report_dict()["events"]["failsafes"]
-    assert failsafe["statustext"] == said[0] == "Failsafe: offboard control lost, rtl in 5 s"
+    assert failsafe["statustext"] == said[0] == "Failsafe: offboard control lost, rtl"
     where = failsafe["position"]
     assert abs(where["north_m"]) < 1.0 and abs(where["east_m"]) < 1.0 and where["alt_m"] == pytest.approx(10.0, abs=0.5)
 
