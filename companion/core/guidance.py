@@ -30,9 +30,13 @@ Following a path
 * Altitude (research/wildlife-approach.md §6(b)2, 4): climbs and descents
   only when every animal is at least `standoff_m` away horizontally; inside
   any caution ring, never descend (the table's forbid_descent is true for
-  every seeded species; the rule holds for all). Otherwise the
-  altitude is held where it is. Vertical speed is limited by
-  max_climb_m_s / max_descent_m_s.
+  every seeded species; the rule holds for all). Otherwise the altitude is
+  held: the one the vehicle had when the restriction began (raised only by a
+  climb toward the plan where climbing is allowed), never the measured one
+  — a setpoint at the measured altitude keeps every upward wobble (real PX4,
+  waiting in a ring: 30 -> 40 m in 200 s). Holding it lets the autopilot
+  take a gust's wobble back out; guidance itself commands no descent. Vertical
+  speed is limited by max_climb_m_s / max_descent_m_s.
 * Yaw: `along_track` (the velocity's heading) or `toward_animal` (the
   nearest predicted animal, e.g. to keep it in the camera), turned at most
   max_yaw_rate_deg_s (default 45°/s, as PX4's auto-mode yaw-rate limit
@@ -58,6 +62,7 @@ import numpy as np
 from companion.core.config import CompanionConfig, GuidanceConfig
 from companion.core.errors import InvalidInput
 from companion.core.messages import Setpoint
+from companion.core.polyline import point_at, project
 from companion.core.prediction import AnimalZone
 from companion.core.state import NedState
 
@@ -98,8 +103,8 @@ class GuidanceOutput:
 class Guidance:
     """Turns plans into setpoints. Holds a little state, all stamped with
     the caller's `now`: the last horizontal velocity and yaw it commanded (to
-    limit how fast the command turns) and when it was last inside a caution
-    ring (ring_memory_s).
+    limit how fast the command turns), when it was last inside a caution
+    ring (ring_memory_s) and the altitude it holds near animals.
 
     `ring_buffer_m` and `sigma_scale` widen each caution ring for the
     braking curve and the no-descent rule (ring + buffer + sigma_scale ×
@@ -118,6 +123,7 @@ class Guidance:
         self._last: tuple[float, float, float] | None = None   # (time_s, v_north, v_east) commanded
         self._last_yaw: tuple[float, float] | None = None       # (time_s, yaw_rad) commanded
         self._ring: tuple[float, float] | None = None           # (time_s, cap) last inside a caution ring
+        self._held_down: float | None = None                    # the altitude held near animals (NED down)
 
     @classmethod
     def from_config(cls, config: CompanionConfig) -> Guidance:
@@ -130,6 +136,7 @@ class Guidance:
         self._last = None
         self._last_yaw = None
         self._ring = None
+        self._held_down = None
 
     # --- following ---------------------------------------------------------------
 
@@ -146,7 +153,7 @@ class Guidance:
         pts = waypoints[:, :2]
         here = np.array([vehicle.north_m, vehicle.east_m])
         cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T)))) if len(pts) > 1 else np.zeros(1)
-        s0 = _project(pts, cum, here)
+        s0 = project(pts, cum, here)
         total = float(cum[-1])
         remaining = max(total - s0, 0.0)
         end = pts[-1]
@@ -154,7 +161,7 @@ class Guidance:
         at_end = dist_end <= self.acceptance_radius_m
 
         speed, why = self._path_speed(remaining)
-        carrot = _point_at(pts, cum, min(s0 + cfg.lookahead_m, total))
+        carrot = point_at(pts, cum, min(s0 + cfg.lookahead_m, total))
         direction = carrot - here
         norm = float(np.hypot(*direction))
         direction = direction / norm if norm > 1e-9 else np.zeros(2)
@@ -167,7 +174,7 @@ class Guidance:
         if at_end and remaining <= self.acceptance_radius_m:
             speed = 0.0
         lead = min(speed * cfg.lead_time_s, remaining)
-        target = _point_at(pts, cum, min(s0 + lead, total)) if speed > 0 else (end if at_end else here)
+        target = point_at(pts, cum, min(s0 + lead, total)) if speed > 0 else (end if at_end else here)
         velocity = self._turn_limited(direction * speed, speed, now)
 
         down, v_down, held = self._altitude(vehicle, float(waypoints[-1, 2]), nearest, in_caution_ring)
@@ -269,20 +276,32 @@ class Guidance:
 
     def _altitude(self, vehicle: VehicleState, target_down: float, nearest_m: float,
                   in_caution_ring: bool) -> tuple[float, float, bool]:
+        """(down, v_down, held): the plan's altitude away from animals, else
+        the held one (module docstring)."""
+        climb_ok = nearest_m >= self.standoff_m
+        if climb_ok and not in_caution_ring:
+            self._held_down = None
+            return (*self._toward(vehicle.down_m, target_down), False)
+        hold = vehicle.down_m if self._held_down is None else self._held_down
+        if climb_ok and target_down < hold:
+            down, v_down = self._toward(vehicle.down_m, target_down)
+            self._held_down = min(hold, down)        # a climb raises the held altitude, a sag never lowers it
+            return down, v_down, False
+        self._held_down = hold
+        return hold, 0.0, abs(target_down - hold) > self.config.altitude_tolerance_m
+
+    def _toward(self, down_m: float, target_down: float) -> tuple[float, float]:
+        """(down, v_down) from `down_m` toward `target_down` within the climb
+        and descent rates, braking into the target."""
         cfg = self.config
-        delta = target_down - vehicle.down_m          # > 0: descend
+        delta = target_down - down_m          # > 0: descend
         if abs(delta) <= cfg.altitude_tolerance_m:
-            # Close enough: hold the target, but not by sinking inside a ring.
-            return (vehicle.down_m if delta > 0 and in_caution_ring else target_down), 0.0, False
-        allowed = nearest_m >= self.standoff_m and not (delta > 0 and in_caution_ring)
-        if not allowed:
-            return vehicle.down_m, 0.0, True
+            return target_down, 0.0
         limit = cfg.max_descent_m_s if delta > 0 else cfg.max_climb_m_s
         rate = min(limit, math.sqrt(2.0 * cfg.max_accel_m_s2 * abs(delta)))
         v_down = math.copysign(rate, delta)
         step = v_down * max(cfg.lead_time_s, 0.0)
-        down = vehicle.down_m + (step if abs(step) < abs(delta) else delta)
-        return down, v_down, False
+        return down_m + (step if abs(step) < abs(delta) else delta), v_down
 
     def _yaw_limited(self, wanted: float | None, now: float) -> float | None:
         """Turn the yaw command at most max_yaw_rate_deg_s: a reversal must not
@@ -362,32 +381,3 @@ def _check_vehicle(vehicle: VehicleState) -> None:
     values = (vehicle.north_m, vehicle.east_m, vehicle.down_m)
     if not all(math.isfinite(v) for v in values):
         raise InvalidInput("vehicle", values, "position must be finite")
-
-
-def _project(pts: np.ndarray, cum: np.ndarray, p: np.ndarray) -> float:
-    """Arc length of the point of the polyline nearest to p."""
-    if len(pts) < 2:
-        return 0.0
-    a, b = pts[:-1], pts[1:]
-    ab = b - a
-    length2 = (ab ** 2).sum(axis=1)
-    t = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.where(length2 > 0, length2, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    d2 = ((a + t[:, None] * ab - p) ** 2).sum(axis=1)
-    k = int(np.argmin(d2))
-    return float(cum[k] + t[k] * math.sqrt(length2[k]))
-
-
-def _point_at(pts: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
-    """The polyline's point at arc length s (clamped to its ends)."""
-    point: np.ndarray
-    if len(pts) < 2 or s <= 0:
-        point = pts[0].copy()
-    elif s >= cum[-1]:
-        point = pts[-1].copy()
-    else:
-        k = int(np.searchsorted(cum, s, side="right")) - 1
-        seg = cum[k + 1] - cum[k]
-        t = (s - cum[k]) / seg if seg > 0 else 0.0
-        point = pts[k] + t * (pts[k + 1] - pts[k])
-    return point

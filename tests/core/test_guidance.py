@@ -159,7 +159,6 @@ class TestCautionRing:
     def test_every_state_near_animals_respects_cap_and_no_descent(self):
         # Given a path past two elk
         rng = np.random.default_rng(3)
-        g = guidance()
         animals = [elk(30, 100, key=1), elk(-50, 150, key=2)]
         path = plan([(0, 0, ALT), (0, 120, ALT + 5), (0, 220, ALT + 10)], animals)
 
@@ -168,12 +167,55 @@ class TestCautionRing:
             n, e = rng.uniform(-60, 60), rng.uniform(0, 220)
             d = ALT + rng.uniform(-10, 10)
             # Then it never flies over the top speed, and inside a ring never over the approach speed nor down
-            sp = g.follow(path, at(n, e, d), 0.0).setpoint
+            sp = guidance().follow(path, at(n, e, d), 0.0).setpoint     # arriving there: no altitude held yet
             near = min(math.hypot(n - a.north_m, e - a.east_m) for a in animals)
             assert speed3(sp) <= CFG.max_speed_m_s + 1e-9
             if near < ELK.caution_radius_m:
                 assert speed3(sp) <= ELK.max_approach_speed_m_s
                 assert sp.v_down_m_s <= 0.0 and sp.down_m <= d + 1e-9
+
+
+class TestHeldAltitude:
+    """Near animals the altitude held is the one the vehicle had when it came near,
+    never the one it is measured at: a setpoint at the measured altitude would keep
+    every upward wobble."""
+
+    def test_upward_wobbles_inside_a_ring_are_not_kept(self):
+        # Given a vehicle holding its plan's altitude inside an elk's caution ring
+        g = guidance()
+        path = plan([(0, 0, ALT), (0, 0, ALT)], [elk(30, 0)])
+        g.follow(path, at(0, 0, ALT), 0.0)
+
+        # When gusts lift it 0.3 m at a time, 20 times (each within altitude_tolerance_m)
+        downs = [g.follow(path, at(0, 0, ALT - 0.3 * k), 0.1 * k).setpoint.down_m for k in range(1, 21)]
+
+        # Then every setpoint holds the altitude it came in at, 6 m below where it was lifted to
+        assert downs == [ALT] * 20
+
+    def test_a_climb_allowed_inside_a_ring_raises_the_held_altitude_and_a_sag_never_lowers_it(self):
+        # Given a vehicle inside an elk's ring but beyond the climb standoff (0 here), below its plan
+        g = Guidance(CFG, standoff_m=0.0)
+        path = plan([(0, 0, ALT + 5.0), (0, 0, ALT)], [elk(30, 0)])
+
+        # When it climbs to the plan's altitude, then a downdraft makes it sag 2 m
+        climbing = g.follow(path, at(0, 0, ALT + 5.0), 0.0).setpoint
+        g.follow(path, at(0, 0, ALT), 1.0)
+        sagged = g.follow(path, at(0, 0, ALT + 2.0), 2.0).setpoint
+
+        # Then it climbed, and after the sag it is sent back up to the plan's altitude, not held low
+        assert climbing.v_down_m_s < 0
+        assert sagged.down_m <= ALT + 1e-9
+
+    def test_away_from_animals_the_held_altitude_is_forgotten(self):
+        # Given a vehicle that held 40 m beside an elk
+        g = guidance()
+        g.follow(plan([(0, 0, ALT), (0, 0, ALT + 10.0)], [elk(30, 0)]), at(0, 0, ALT), 0.0)
+
+        # When the elk is gone and the plan descends 10 m
+        out = g.follow(plan([(0, 0, ALT), (0, 0, ALT + 10.0)]), at(0, 0, ALT), 5.0)
+
+        # Then it descends
+        assert out.setpoint.v_down_m_s > 0 and not out.altitude_held
 
 
 class TestAltitudeStandoff:
