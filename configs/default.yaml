@@ -121,7 +121,8 @@ tracks:
   replan_move_m: 5.0            # material change: a track off its predicted position by this much ...
   replan_velocity_m_s: 1.0      # ... or its velocity changed by this much (also: new or lost tracks)
   velocity_smoothing_s: 4.0     # a track's velocity: reports averaged over about this long (0: the last report) ...
-  velocity_reset_sigmas: 3.5    # ... restarted from a report this many sigmas off the average (a charge, a turn)
+  velocity_reset_sigmas: 5.0    # ... restarted from a report this many sigmas off the average (a charge, a turn;
+                                # noise passes 3.5 in 0.2 % of reports and made resting animals walkers)
 
 # The survey of the demo scenario (configs/scenarios/default.yaml): a 700 m
 # east-west line at 40 m across an elephant herd's path, then home and land.

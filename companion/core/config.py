@@ -276,7 +276,9 @@ class TracksConfig:
     replan_move_m: float = 5.0
     replan_velocity_m_s: float = 1.0
     velocity_smoothing_s: float = 4.0   # reported velocities averaged over about this long (0: off) ...
-    velocity_reset_sigmas: float = 3.5  # ... unless a report differs by this many sigmas (a real change)
+    # ... unless a report differs by this many sigmas (a real change). The test is on a 2-D deviation:
+    # noise passes k sigmas in exp(-k^2/2) of reports, 0.2 % at 3.5 (every ~90 s at 5 Hz), 4e-6 at 5.
+    velocity_reset_sigmas: float = 5.0
 
     def __post_init__(self) -> None:
         _positive("track_timeout_s", self.track_timeout_s)

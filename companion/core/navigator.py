@@ -79,7 +79,7 @@ class Navigator:
             now_s=now, telemetry_time_s=position_time_s if vehicle is not None else None,
             outside_geofence=vehicle is not None and self._outside_fence(vehicle),
             plan_time_s=plan.time_s if plan is not None else None, plan_error=self.plan_error,
-            start_escaped=plan is not None and plan.start_escaped,
+            animal_approaching=plan is not None and plan.animal_approaching,
             goal_substituted=plan is not None and plan.goal_substituted,
             keepout_at_stake=at_stake), self.config.safety)
         if self._decision is not None and decision.reason is not self._decision.reason:

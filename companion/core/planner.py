@@ -3,7 +3,8 @@
     planner = Planner.from_config(config, species_table)      # or Planner(config.planner, ...)
     plan = planner.plan(vehicle_ned, goal_ned, table.predict(now), now=now)
     plan.waypoints_ned        # K×3 NED metres, first row = the vehicle
-    plan.start_escaped        # the first leg leads out of a zone (an animal came close)
+    plan.start_escaped        # the first leg leads out of a zone
+    plan.animal_approaching   # ... of an animal that came close or walks at the drone
     plan.goal_substituted     # the goal is inside a zone: the plan ends at the nearest safe cell
     plan.goal_clipped         # the goal lies beyond the window: the plan ends at the window's edge
 
@@ -16,11 +17,8 @@ plan still escapes and then ends at the reachable cell nearest the goal
 
 The grid
 --------
-A window of `cell_m` cells around the vehicle and the goal, padded by
-`window_margin_m`, clipped to the geofence box and at most
-`max_window_cells` a side, its origin snapped to whole cells so successive
-plans share one lattice. Cells not wholly inside the geofence are blocked, as
-are the static zones (circles, boxes).
+A window around the vehicle and the goal (companion.core.window). Cells not
+wholly inside the geofence are blocked, as are the static zones (circles, boxes).
 
 Keep-outs
 ---------
@@ -36,6 +34,15 @@ keep R. With `cost_band` on, a Nav2-style exponential cost decays over
 `cost_band_m` beyond the hard radius, so paths keep extra distance when it is
 cheap (companion.core.inflation.cost_band); smoothing then never cuts into cells
 costlier than the worst one the search accepted.
+
+Escapes (the start inside a zone): the way out is the cheapest under the
+plan's cost plus the caution rings of the animals the drone is not escaping
+from, counted on top, so it turns away from another walker's path rather than
+toward it. When the goal is inside a zone too, or cut off, the plan ends at
+the way out: the drone waits there, where the next plans start free.
+`animal_approaching` says whether the escape is from an animal coming at the
+drone (prediction.approaching), not merely from the planner's buffers around
+one that keeps its distance.
 
 `classic: true` is the paper's classic A* (n = 0): each animal blocks only the
 cell it stands in now, nothing is predicted or inflated.
@@ -54,11 +61,12 @@ from companion.core import inflation, smoothing
 from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig, StaticZone
 from companion.core.errors import InvalidInput, NoPath
 from companion.core.grid import GridSpec
-from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, sweep
+from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, approaching, sweep
 from companion.core.ring_cost import ring_time_cost
-from companion.core.search import astar
+from companion.core.search import Path, astar, escape
 from companion.core.species import SpeciesTable
 from companion.core.tracks import PredictedAnimal
+from companion.core.window import clip_goal, window
 
 log = logging.getLogger(__name__)
 
@@ -84,6 +92,7 @@ class Plan:
     discs: tuple[Disc, ...]
     timings_ms: Mapping[str, float] = field(default_factory=dict)   # only with a Planner clock
     goal_unreachable: bool = False            # escaping, and no route to the goal: goal_substituted too
+    animal_approaching: bool = False          # start_escaped from an animal coming at the drone
 
     @property
     def reaches_goal(self) -> bool:
@@ -147,33 +156,24 @@ class Planner:
                              group_link_m=cfg.group_link_m)
         discs = () if cfg.classic else sweep(zones, self.sweep_params, now, vehicle[:2])
         margin = cfg.escape_margin_m if hysteresis else 0.0
-        grid_discs = _grown(discs, margin)
         t1 = tick() if tick else 0.0
 
-        grid = self._window(vehicle, goal)
-        blocked, cost = self._blocked(grid, (*cfg.static_zones, *static_zones), zones, grid_discs, now)
+        grid = window(vehicle, goal, cfg, self.geofence)
+        blocked, cost = self._blocked(grid, (*cfg.static_zones, *static_zones), zones, _grown(discs, margin), now)
         t2 = tick() if tick else 0.0
 
         start = grid.world_to_cell(vehicle[0], vehicle[1])
-        # With the hysteresis band the grid says too much: ask the zones themselves.
-        inside = _inside_any(grid, discs, vehicle) if margin > 0 else bool(blocked[start])
-        goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
+        inside = _discs_at(grid, discs, vehicle)
+        goal_ne, clipped = clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
-        unreachable = False
-        try:
-            path = astar(blocked, start, goal_cell, mode=cfg.mode, cost=cost, escape=True)
-        except NoPath:
-            if not blocked[start]:
-                raise                      # a free drone with no route holds (companion.core.safety)
-            # An animal is at the drone and the goal is cut off: get out all the same,
-            # then wait at the reachable point nearest the goal.
-            walled = blocked.copy()
-            walled[goal_cell] = True
-            path = astar(walled, start, goal_cell, mode=cfg.mode, cost=cost, escape=True)
-            unreachable = True
+        escape_cost = self._escape_cost(grid, discs, zones, inside, cost) if blocked[start] else None
+        path, unreachable = _route(blocked, cost, escape_cost, start, goal_cell, cfg.mode)
         t3 = tick() if tick else 0.0
 
-        start_escaped = path.start_escaped and inside
+        # With the hysteresis band the grid says too much: ask the zones themselves.
+        start_escaped = path.start_escaped and (bool(inside) if margin > 0 else bool(blocked[start]))
+        coming = start_escaped and any(approaching(z, vehicle[0], vehicle[1], now, self.sweep_params)
+                                       for z in zones if z.key in inside)
         corners = smoothing.prune(_smoothing_grid(blocked, cost, path.cells), path.cells)
         ne = grid.cells_to_world(corners)
         ne[0] = vehicle[:2]
@@ -202,7 +202,21 @@ class Planner:
             start_escaped=start_escaped, goal_substituted=path.goal_substituted,
             goal_clipped=clipped, goal_ned=(float(end[0]), float(end[1]), float(goal[2])),
             requested_goal_ned=goal, length_m=_polyline_length(ne), expanded=path.expanded,
-            zones=zones, discs=discs, timings_ms=timings, goal_unreachable=unreachable)
+            zones=zones, discs=discs, timings_ms=timings, goal_unreachable=unreachable,
+            animal_approaching=coming)
+
+    def _escape_cost(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone],
+                     inside: set[tuple[int, int]], cost: np.ndarray | None) -> np.ndarray | None:
+        """The way out's cost layer: the plan's, plus the caution rings of every
+        animal the drone is not escaping from counted on top (overlapping rings
+        count once in the plan), so the way out does not lead toward another
+        walker's path (research §6(b)3)."""
+        others = [d for d in discs if d.key not in inside]
+        rings = ring_time_cost(grid, others, zones, cruise_speed_m_s=self.cruise_speed_m_s,
+                               speed_fraction=self.ring_speed_fraction, pad_cells=GEOMETRY_PAD_CELLS)
+        if rings is None:
+            return cost
+        return rings if cost is None else cost + rings
 
     def _blocked(self, grid: GridSpec, static_zones: Sequence[StaticZone], zones: Sequence[AnimalZone],
                  discs: Sequence[Disc], now: float) -> tuple[np.ndarray, np.ndarray | None]:
@@ -226,43 +240,6 @@ class Planner:
                 if rings is not None:
                     cost = rings if cost is None else np.maximum(cost, rings)
         return blocked, cost
-
-    # --- the grid --------------------------------------------------------------
-
-    def _window(self, vehicle: tuple[float, float, float], goal: tuple[float, float, float]) -> GridSpec:
-        cfg = self.config
-        cell = cfg.cell_m
-        max_len = cfg.max_window_cells * cell
-        axes = []
-        for axis, (fence_lo, fence_hi) in enumerate(self._fence_ranges()):
-            v, g = vehicle[axis], goal[axis]
-            lo, hi = min(v, g) - cfg.window_margin_m, max(v, g) + cfg.window_margin_m
-            # Nothing outside the fence is usable; keep one blocked cell of it as a border.
-            lo, hi = max(lo, fence_lo - cell), min(hi, fence_hi + cell)
-            # The vehicle is always on the grid (even outside the fence: it escapes inward).
-            lo, hi = min(lo, v - 2 * cell), max(hi, v + 2 * cell)
-            if hi - lo > max_len:
-                span = abs(g - v)
-                if span + 4 * cell <= max_len:
-                    # Both fit: shrink the margins evenly.
-                    lo = min(v, g) - (max_len - span) / 2
-                else:
-                    # The goal is too far: look ahead from the vehicle, keep a little behind it.
-                    behind = min(cfg.window_margin_m, 0.1 * max_len)
-                    lo = v - behind if g >= v else v + behind - max_len
-                    lo = max(lo, v - max_len + 2 * cell)
-                hi = lo + max_len
-            lo = math.floor(lo / cell) * cell
-            n = min(cfg.max_window_cells, max(1, math.ceil((hi - lo) / cell - 1e-9)))
-            axes.append((lo, n))
-        (north0, rows), (east0, cols) = axes
-        return GridSpec(north0, east0, cell, rows, cols)
-
-    def _fence_ranges(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        f = self.geofence
-        if f is None:
-            return (-math.inf, math.inf), (-math.inf, math.inf)
-        return (f.north_min_m, f.north_max_m), (f.east_min_m, f.east_max_m)
 
     def _static_blocked(self, grid: GridSpec, zones: Sequence[StaticZone]) -> np.ndarray:
         blocked = grid.empty()
@@ -303,10 +280,25 @@ def _grown(discs: tuple[Disc, ...], margin_m: float) -> tuple[Disc, ...]:
     return tuple(replace(d, radius_m=d.radius_m + margin_m) for d in discs) if margin_m > 0 else discs
 
 
-def _inside_any(grid: GridSpec, discs: Sequence[Disc], vehicle: tuple[float, float, float]) -> bool:
-    """Is the vehicle inside any disc as the grid stamps it (radius + pad)?"""
+def _discs_at(grid: GridSpec, discs: Sequence[Disc], vehicle: tuple[float, float, float]) -> set[tuple[int, int]]:
+    """The keys of the zones whose discs, as the grid stamps them (radius + pad), hold the vehicle."""
     pad = GEOMETRY_PAD_CELLS * grid.cell_m
-    return any(math.hypot(vehicle[0] - d.north_m, vehicle[1] - d.east_m) < d.radius_m + pad for d in discs)
+    return {d.key for d in discs if math.hypot(vehicle[0] - d.north_m, vehicle[1] - d.east_m) < d.radius_m + pad}
+
+
+def _route(blocked: np.ndarray, cost: np.ndarray | None, escape_cost: np.ndarray | None,
+           start: tuple[int, int], goal_cell: tuple[int, int], mode: str) -> tuple[Path, bool]:
+    """The search's path, and whether the goal was cut off."""
+    if blocked[start] and blocked[goal_cell]:
+        # Out, and wait there: the safe point nearest the goal may lie on the far side of the zone.
+        return escape(blocked, start, mode=mode, cost=escape_cost), False
+    try:
+        return astar(blocked, start, goal_cell, mode=mode, cost=cost, escape_cost=escape_cost), False
+    except NoPath:
+        if not blocked[start]:
+            raise                      # a free drone with no route holds (companion.core.safety)
+    # An animal is at the drone and the goal is cut off: get out all the same, and wait there.
+    return escape(blocked, start, mode=mode, cost=escape_cost), True
 
 
 def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndarray) -> np.ndarray:
@@ -355,29 +347,6 @@ def _block_outside_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float
     blocked[end_r:] = True
     blocked[:, :first_c] = True
     blocked[:, end_c:] = True
-
-
-def _clip_goal(grid: GridSpec, vehicle_ne: tuple[float, float],
-               goal_ne: tuple[float, float]) -> tuple[tuple[float, float], bool]:
-    """The goal, or where the straight line to it leaves the window (half a cell inside)."""
-    if grid.contains_point(*goal_ne):
-        return goal_ne, False
-    inset = 0.5 * grid.cell_m
-    lo_n, lo_e = grid.origin_north_m + inset, grid.origin_east_m + inset
-    hi_n = grid.origin_north_m + grid.rows * grid.cell_m - inset
-    hi_e = grid.origin_east_m + grid.cols * grid.cell_m - inset
-    vn, ve = vehicle_ne
-    dn, de = goal_ne[0] - vn, goal_ne[1] - ve
-    t = 1.0
-    for start, delta, lo, hi in ((vn, dn, lo_n, hi_n), (ve, de, lo_e, hi_e)):
-        if delta > 0:
-            t = min(t, (hi - start) / delta)
-        elif delta < 0:
-            t = min(t, (lo - start) / delta)
-    t = max(t, 0.0)
-    n = min(max(vn + t * dn, lo_n), hi_n)
-    e = min(max(ve + t * de, lo_e), hi_e)
-    return (n, e), True
 
 
 def _polyline_length(points: np.ndarray) -> float:

@@ -38,6 +38,13 @@ the animal can reach over the horizon while the drone could be near it:
   animal's caution ring and at most its max approach speed inside it (the
   guidance's own limits): cells only reachable later are covered by the
   later discs. The current position's disc is always kept.
+
+`approaching` says whether an animal whose zone the drone is inside is
+coming at it (companion.core.safety's animal_approaching): the drone is
+inside its keep-out as it is now (keep-out + sigmas + margin), or the animal
+walks toward the drone. A drone merely inside the planner's buffers around
+an animal that keeps its distance (the uncertainty grown over the horizon,
+the stopping distance) is not being approached.
 """
 
 from __future__ import annotations
@@ -211,10 +218,28 @@ def sweep_horizon_s(zone: AnimalZone, p: SweepParams) -> float:
     the drone is near it all that time (research §6(b)3: no interception) —
     capped at `max_horizon_s`."""
     speed = math.hypot(zone.v_north_m_s, zone.v_east_m_s)
-    if p.max_horizon_s <= p.horizon_s or speed <= max(MIN_MOVING_SPEED_M_S, MOVING_SIGMAS * zone.velocity_sigma_m_s):
+    if p.max_horizon_s <= p.horizon_s or not _faster_than_noise(zone, speed):
         return p.horizon_s
     crossing_s = 2.0 * zone.caution_m / min(zone.max_approach_speed_m_s, p.drone_speed_m_s)
     return min(max(p.horizon_s, crossing_s), p.max_horizon_s)
+
+
+def approaching(zone: AnimalZone, north_m: float, east_m: float, now: float, p: SweepParams) -> bool:
+    """Is this animal coming at a drone at (north_m, east_m)? Inside its
+    keep-out as it is now, or walking toward the drone (module docstring)."""
+    an, ae = zone.position_at(now)
+    dn, de = north_m - an, east_m - ae
+    d = math.hypot(dn, de)
+    if d <= 1e-9 or d < zone.keepout_m + p.sigma_scale * zone.sigma_at(now) + p.margin_m:
+        return True
+    closing = (zone.v_north_m_s * dn + zone.v_east_m_s * de) / d
+    return _faster_than_noise(zone, closing)
+
+
+def _faster_than_noise(zone: AnimalZone, speed_m_s: float) -> bool:
+    """Really moving at this speed: above MIN_MOVING_SPEED_M_S and MOVING_SIGMAS
+    velocity sigmas (a standing animal's velocity noise is no walk)."""
+    return speed_m_s > max(MIN_MOVING_SPEED_M_S, MOVING_SIGMAS * zone.velocity_sigma_m_s)
 
 
 def _zone_discs(zone: AnimalZone, p: SweepParams, now: float,

@@ -46,9 +46,15 @@ which danger dominates):
                                                   keep-out outranks the ring's speed rule;
                                                   follow the plan at cruise speed
                                                   (companion.core.emergency; counted apart)
- 9    animal_approaching    ESCAPE                the start is inside a keep-out (an animal
-                                                  came close): follow the plan's escape leg,
-                                                  the shortest way out, at the ring's speed
+ 9    animal_approaching    ESCAPE                an animal came at the drone: it is inside
+                                                  the animal's keep-out (+ sigmas, margin) or
+                                                  the animal walks toward it, and the plan
+                                                  leads out of its zone (Plan.animal_approaching):
+                                                  follow the escape leg, the shortest way out
+                                                  off other walkers' paths, at the ring's speed.
+                                                  Merely inside the planner's buffers round an
+                                                  animal keeping its distance is no approach:
+                                                  the plan's lead-out is followed as 10 or 11
 10    goal_in_zone          WAIT                  the goal is inside a keep-out: fly to the
                                                   nearest safe point, hold there, continue
                                                   when it clears (the next plans say so)
@@ -189,7 +195,7 @@ class SafetyInputs:
     outside_geofence: bool = False
     plan_time_s: float | None = None
     plan_error: PlanError | None = None
-    start_escaped: bool = False
+    animal_approaching: bool = False
     goal_substituted: bool = False
     keepout_at_stake: bool = False
 
@@ -229,7 +235,7 @@ def _reason(i: SafetyInputs, cfg: SafetyConfig) -> Reason:
         return Reason.PLAN_STALE
     if i.keepout_at_stake:
         return Reason.KEEPOUT_AT_STAKE
-    if i.start_escaped:
+    if i.animal_approaching:
         return Reason.ANIMAL_APPROACHING
     if i.goal_substituted:
         return Reason.GOAL_IN_ZONE

@@ -37,6 +37,11 @@ Awkward cases (``escape=True``, the default)
   path cost, then row-major order); ``goal_substituted`` is True and
   ``Path.goal`` is the cell reached.
 * Goal free but unreachable: ``NoPath``.
+* ``escape_cost`` (optional, like ``cost``) prices the way out instead of
+  ``cost``: the planner counts other animals' caution rings there, so the
+  shortest way out does not lead toward another walker.
+* ``escape(blocked, start)`` is the way out alone, ending at the exit cell
+  (``goal_substituted``): where the planner waits when the goal is cut off.
 * With ``escape=False`` a blocked start or goal raises ``StartBlocked`` /
   ``GoalBlocked``; so does a grid where no free cell can be reached at all.
 * Bad arguments raise ``InvalidInput`` naming the argument and value.
@@ -58,7 +63,7 @@ import numpy as np
 from companion.core import _astar
 from companion.core.errors import GoalBlocked, InvalidInput, NoPath, StartBlocked
 
-__all__ = ["Path", "astar", "MODES", "validate_grid", "validate_cell"]
+__all__ = ["Path", "astar", "escape", "MODES", "validate_grid", "validate_cell"]
 
 _MAX_CELLS = 2**31 - 1
 _H_OCTILE = 0
@@ -148,15 +153,13 @@ def _check_cost(cost: object, shape: tuple[int, int]) -> np.ndarray:
 
 
 def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
-          mode: str = "octile", cost: np.ndarray | None = None, escape: bool = True) -> Path:
+          mode: str = "octile", cost: np.ndarray | None = None, escape: bool = True,
+          escape_cost: np.ndarray | None = None) -> Path:
     """Plan from ``start`` to ``goal`` (both (row, col)) on ``blocked``; see the
     module docstring for the model, tie-breaking and the awkward cases."""
     blocked = validate_grid(blocked)
     rows, cols = blocked.shape
-    try:
-        diag, heuristic = MODES[mode]
-    except (KeyError, TypeError):
-        raise InvalidInput("mode", mode, f"must be one of {sorted(MODES)}") from None
+    diag, heuristic = _mode(mode)
     s = validate_cell("start", start, rows, cols)
     g = validate_cell("goal", goal, rows, cols)
     if cost is not None:
@@ -169,12 +172,9 @@ def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
     if blocked[s]:
         if not escape:
             raise StartBlocked(s)
-        out = _astar.escape(blocked, cost, rows, cols, s[0] * cols + s[1], diag)
-        if out is None:
-            raise StartBlocked(s, "start cell is blocked and the grid has no free cell")
-        escape_path, prefix_cost, expanded = out
-        prefix = _cells(escape_path)
-        s = (int(prefix[-1, 0]), int(prefix[-1, 1]))
+        way_out = _way_out(blocked, s, diag, cost if escape_cost is None else _check_cost(escape_cost, (rows, cols)))
+        prefix, prefix_cost, expanded = way_out.cells, way_out.cost, way_out.expanded
+        s = way_out.goal
         escaped = True
     if blocked[g]:
         if not escape:
@@ -196,3 +196,35 @@ def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
         cells.flags.writeable = False
         length += prefix_cost
     return Path(cells, length, expanded, escaped, substituted, g)
+
+
+def escape(blocked: np.ndarray, start: tuple[int, int], *, mode: str = "octile",
+           cost: np.ndarray | None = None) -> Path:
+    """The way out of the blocked cells from ``start`` alone (module docstring),
+    ending at its exit; a free start is its own exit."""
+    blocked = validate_grid(blocked)
+    rows, cols = blocked.shape
+    s = validate_cell("start", start, rows, cols)
+    if not blocked[s]:
+        here = np.array([s], dtype=np.int64)
+        here.flags.writeable = False
+        return Path(here, 0.0, 0, False, True, s)
+    return _way_out(blocked, s, _mode(mode)[0], None if cost is None else _check_cost(cost, (rows, cols)))
+
+
+def _mode(mode: str) -> tuple[float, int]:
+    try:
+        return MODES[mode]
+    except (KeyError, TypeError):
+        raise InvalidInput("mode", mode, f"must be one of {sorted(MODES)}") from None
+
+
+def _way_out(blocked: np.ndarray, s: tuple[int, int], diag: float, cost: np.ndarray | None) -> Path:
+    """The kernel's cheapest way from blocked ``s`` to the first free cell."""
+    cols = blocked.shape[1]
+    out = _astar.escape(blocked, cost, blocked.shape[0], cols, s[0] * cols + s[1], diag)
+    if out is None:
+        raise StartBlocked(s, "start cell is blocked and the grid has no free cell")
+    data, length, expanded = out
+    cells = _cells(data)
+    return Path(cells, length, expanded, True, True, (int(cells[-1, 0]), int(cells[-1, 1])))

@@ -37,7 +37,10 @@ walker look still one report and 2.8 m/s the next, and flip its swept
 keep-out between seconds and minutes long. A report more than
 `velocity_reset_sigmas` off the average (in velocity or position) is a real
 change (a charge, a turn): the average restarts from it, so a charge is seen
-at its first report.
+at its first report. The deviation is 2-D, so noise alone passes k sigmas in
+exp(-k²/2) of reports: at 3.5 every ~90 s at 5 Hz, each restart taking one
+noisy report's velocity for the animal's (a resting giraffe "walked" at
+0.36 m/s toward the drone); the default 5 is passed by noise once in 270,000.
 
 Prediction is constant-velocity; the 1-sigma position uncertainty grows with
 the time since the observation at max(velocity sigma, sigma_growth_m_s) —

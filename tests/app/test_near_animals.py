@@ -2,6 +2,8 @@
 the altitude held inside a caution ring, and the escape from an approaching animal
 with a second one walking. The SITL's ground truth judges. Given / When / Then."""
 
+import dataclasses
+
 from companion.app.lockstep import fly
 from sim.scenario import scenario_from_mapping
 
@@ -46,3 +48,43 @@ def test_upward_gusts_while_holding_inside_a_caution_ring_do_not_raise_the_altit
     # Then every wobble is taken back out: a minute later it is still at 30 m
     assert len(altitudes) > 2500                        # a minute of station keeping, gusts and all
     assert abs(sum(altitudes[-250:]) / 250 - 30.0) < 0.3
+
+
+def elephant_walking_at_the_drone():
+    return {"id": "elephant-1", "species": "african_elephant", "north_m": 300, "east_m": 0,
+            "motion": {"model": "waypoints", "waypoints": [[-400, 0]], "speed_m_s": 1.5}}
+
+
+def events(result):
+    return [e["text"] for e in result.report["companion"]["events"]]
+
+
+def test_the_escape_from_an_approaching_animal_turns_away_from_a_second_walkers_path():
+    # Given a drone keeping station at home, an elephant walking straight at it from 300 m north,
+    # and a giraffe walking south in parallel 350 m to the west (seen from 600 m)
+    scenario = hover_scenario([elephant_walking_at_the_drone(),
+                               giraffe(250, -350, to=(-600, -350), speed_m_s=1.5)], seed=3)
+    scenario = dataclasses.replace(scenario, detector=dataclasses.replace(scenario.detector, range_m=600))
+    east = []
+
+    # When the companion keeps station there for 100 s
+    result = fly(scenario, "px4", time_limit_s=100,
+                 world_hook=lambda world, node: east.append(world.state.east_m))
+
+    # Then it steps out of the elephant's way, saying so, on the side away from the giraffe's path,
+    # and the giraffe never comes nearer than it was (the west side took it from 414 to 207 m)
+    assert "Animal approaching: moving away" in events(result)
+    assert min(east) > -5.0 and max(east) > 100.0
+    giraffe_report = next(a for a in result.report["animals"] if a["id"] == "giraffe-1")
+    assert giraffe_report["min_horizontal_m"] > 400.0
+    assert result.report["disturbances"] == 0
+
+
+def test_hovering_in_the_uncertainty_buffer_of_a_resting_animal_is_no_approaching_animal():
+    # Given a drone keeping station 140 m from a resting giraffe: outside its 100 m keep-out
+    # (+ sigmas and margin), inside the planner's buffer (uncertainty grown over the horizon, stopping distance)
+    result = fly(hover_scenario([giraffe(140, 0)]), "px4", time_limit_s=45)
+
+    # Then the plan leads it out of the buffer as a wait at a safe point, never as an animal approaching
+    assert "Goal in animal zone: waiting at safe point" in events(result)
+    assert "Animal approaching: moving away" not in events(result)

@@ -47,7 +47,7 @@ CASES = [
     ("no plan yet", healthy(plan_time_s=None), Action.HOLD, Reason.NO_PLAN),
     ("plan 1.5 s old", healthy(plan_time_s=NOW - 1.5), Action.HOLD, Reason.PLAN_STALE),
     ("an animal gains on the drone", healthy(keepout_at_stake=True), Action.FLEE, Reason.KEEPOUT_AT_STAKE),
-    ("animal walked up to the drone", healthy(start_escaped=True), Action.ESCAPE, Reason.ANIMAL_APPROACHING),
+    ("animal walked up to the drone", healthy(animal_approaching=True), Action.ESCAPE, Reason.ANIMAL_APPROACHING),
     ("goal inside a zone", healthy(goal_substituted=True), Action.WAIT, Reason.GOAL_IN_ZONE),
 ]
 
@@ -86,7 +86,7 @@ def test_priority_order_holds_for_every_combination_of_conditions():
         ("plan_error", NoPath, Reason.NO_PATH),
         ("plan_time_s", NOW - 5.0, Reason.PLAN_STALE),
         ("keepout_at_stake", True, Reason.KEEPOUT_AT_STAKE),
-        ("start_escaped", True, Reason.ANIMAL_APPROACHING),
+        ("animal_approaching", True, Reason.ANIMAL_APPROACHING),
         ("goal_substituted", True, Reason.GOAL_IN_ZONE),
     ]
     for present in itertools.product([False, True], repeat=len(order)):

@@ -308,6 +308,24 @@ def test_a_noisy_walkers_velocity_is_averaged_and_its_sigma_shrinks():
     assert a.velocity_sigma_m_s < 0.25
 
 
+def test_a_resting_animals_velocity_noise_never_restarts_its_average():
+    # Given a resting animal reported at 5 Hz for ten minutes with 0.3 m/s velocity noise
+    import numpy as np
+    rng = np.random.default_rng(2)
+    table = TrackTable(TracksConfig())
+    speeds = []
+    for k in range(3000):
+        t = k / 5.0
+        table.update(obs(t, north=100.0 + rng.normal(0, 2.0), east=rng.normal(0, 2.0),
+                         v_north_m_s=rng.normal(0, 0.3), v_east_m_s=rng.normal(0, 0.3),
+                         position_sigma_m=2.0, velocity_sigma_m_s=0.3), t)
+        (a,) = table.predict(t)
+        speeds.append(a.speed_m_s)
+
+    # Then once averaged its estimate never jumps to one noisy report's velocity: it never looks walking
+    assert max(speeds[50:]) < 0.2
+
+
 def test_a_charge_is_seen_at_its_first_report_not_averaged_away():
     # Given an animal standing still, reported with 0.3 m/s velocity noise
     table = TrackTable(TracksConfig(velocity_smoothing_s=4.0))
