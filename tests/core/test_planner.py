@@ -145,6 +145,40 @@ def test_animal_walking_at_the_drone_makes_the_plan_escape_the_shortest_way_out(
     assert clearance_after_escape(plan, 2.5, 0.5) >= 5.0
 
 
+def test_an_animal_is_approaching_only_when_inside_its_keep_out_or_walking_at_the_drone():
+    # Given a drone 6 m from a vole: outside its 5 m keep-out, inside the planner's disc (keep-out + grid pad)
+    drone = (0.5, 0.5, ALT)
+
+    # When the vole stands there, walks at the drone, or stands 4 m away
+    standing = planner().plan(drone, drone, [vole(6.5, 0.5)])
+    walking = planner().plan(drone, drone, [vole(6.5, 0.5, vn=-0.5)])
+    close = planner().plan(drone, drone, [vole(4.5, 0.5)])
+
+    # Then every plan leads out, but only the walker and the vole within its keep-out approach the drone
+    assert standing.start_escaped and walking.start_escaped and close.start_escaped
+    assert not standing.animal_approaching
+    assert walking.animal_approaching and close.animal_approaching
+
+
+def test_an_escape_turns_away_from_another_animals_caution_ring_and_waits_at_the_way_out():
+    # Given a drone in the path of a vole walking south at it, equally near the way out west and east,
+    # and a second vole standing 16 m to the west (its 10 m caution ring reaches the west way out)
+    drone = (0.5, 0.5, ALT)
+    walker = vole(4.5, 0.5, vn=-0.5, key=1)
+    bystander = vole(0.5, -15.5, key=2)
+    alone = planner().plan(drone, drone, [walker])
+    assert alone.goal_ned[1] < 0.5                        # alone, the tie goes west
+
+    # When it plans with both
+    plan = planner().plan(drone, drone, [walker, bystander])
+
+    # Then it escapes east, away from the bystander, and the plan ends at the way out
+    assert plan.start_escaped and plan.goal_substituted
+    assert plan.goal_ned[1] > 0.5
+    assert not plan.blocked[plan.grid.world_to_cell(*plan.goal_ned[:2])]
+    assert np.all(np.diff(plan.waypoints_ned[:, 1]) > 0)  # straight out east, no detour back toward the goal
+
+
 def test_with_hysteresis_a_drone_just_outside_a_zone_is_led_further_out_not_escaping():
     # Given a standing vole whose 5 m keep-out (+ the grid's pad) the drone is just outside
     still = vole(0.5, 0.5)

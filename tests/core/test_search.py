@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from companion.core.errors import GoalBlocked, InvalidInput, NoPath, StartBlocked
-from companion.core.search import astar
+from companion.core.search import astar, escape
 from tests.core import reference_search as ref
 from tests.shared_data import MOVINGAI
 
@@ -299,6 +299,34 @@ def test_start_inside_a_zone_leads_out_along_the_shortest_way_then_to_the_goal()
     rest = ref.dijkstra(blocked.tolist(), exit_cell)[(2, 9)]
     assert path.cost == pytest.approx(exit_cost + rest)
     assert all(blocked[r, c] for r, c in path.cells[:first_free])
+
+
+def test_an_escape_cost_turns_the_way_out_and_escape_alone_stops_at_the_exit():
+    # Given a start in the middle of a zone with two equally near ways out, west and east
+    blocked = grid("""
+        .#######.
+        .#######.
+        .#######.
+        .#######.
+        .#######.
+    """)
+    start = (2, 4)
+    assert escape(blocked, start).goal in ((2, 0), (2, 8))
+
+    # When the way out is priced higher in the west (another animal's caution ring there)
+    priced = np.zeros(blocked.shape)
+    priced[:, :3] = 5.0
+    out = escape(blocked, start, cost=priced)
+    via = astar(blocked, start, (0, 8), escape_cost=priced)
+
+    # Then the way out goes east, ends at its exit cell, and A* takes the same way out
+    assert out.goal == (2, 8) and out.start_escaped and out.goal_substituted
+    assert tuple(out.cells[0]) == start and tuple(out.cells[-1]) == (2, 8)
+    assert all(blocked[r, c] for r, c in out.cells[:-1])
+    assert (2, 8) in [tuple(c) for c in via.cells]
+
+    # And a free start is its own way out
+    assert escape(blocked, (0, 0)).cells.tolist() == [[0, 0]]
 
 
 @FAST
