@@ -100,7 +100,7 @@ class CommandHandlers:
             return self._set_mode_command(msg, now, link, p)
         if command == d.MAV_CMD_NAV_TAKEOFF:
             if self.flavor == "px4":
-                # PX4: param7 is AMSL altitude, NaN = MIS_TAKEOFF_ALT above home
+                # PX4: param7 is an AMSL altitude, NaN = MIS_TAKEOFF_ALT above the vehicle (Px4Logic.takeoff)
                 home_amsl = self.origin.alt_m - (logic.home_ned[2] if logic.home_ned else 0.0)
                 decision = logic.takeoff(now, state, p[6] if math.isfinite(p[6]) else math.nan, home_amsl)
             else:

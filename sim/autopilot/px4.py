@@ -16,8 +16,15 @@ PX4 (docs.px4.io/main/en/flight_modes/offboard.md, .../config/safety.md,
 * Arming is refused until the estimator has a position; auto-disarm after
   COM_DISARM_PRFLT (10 s) without takeoff and COM_DISARM_LAND (2 s) after
   landing (prearm_arm_disarm.md).
-* TAKEOFF climbs to MIS_TAKEOFF_ALT (or NAV_TAKEOFF's AMSL param7) and then
-  switches to HOLD; RTL climbs to RTL_RETURN_ALT, flies home, lands, disarms.
+* NAV_TAKEOFF (navigator/takeoff.cpp, Takeoff::set_takeoff_position): param7
+  is an AMSL altitude; NaN climbs MIS_TAKEOFF_ALT above the current altitude
+  ("Using default takeoff altitude"); a target below the vehicle becomes its
+  own altitude, "Already higher than takeoff altitude" (critical), and nothing
+  climbs -- MAVProxy's `takeoff 15` is 15 m AMSL. The commander leaves Takeoff
+  for Hold only once airborne (Commander.cpp: isArmed() && !landed &&
+  mission_result.finished), so a vehicle left on the ground stays in Takeoff
+  until COM_DISARM_PRFLT disarms it (PX4 v1.17 SIH: acked, no climb, disarmed).
+* RTL climbs to RTL_RETURN_ALT, flies home, lands, disarms.
 """
 
 from __future__ import annotations
@@ -149,13 +156,18 @@ class Px4Logic(FlightLogic):
                 home_amsl_m: float) -> Decision:
         if not self.estimator_ready(now):
             return Decision(TEMPORARILY_REJECTED, "Takeoff denied: no position")
-        height = self.params["MIS_TAKEOFF_ALT"]
         if math.isfinite(altitude_amsl_m):
-            height = altitude_amsl_m - home_amsl_m
-        home_down = self.home_ned[2] if self.home_ned else state.down_m
+            home_down = self.home_ned[2] if self.home_ned else state.down_m
+            target_down = home_down - (altitude_amsl_m - home_amsl_m)
+        else:
+            target_down = state.down_m - self.params["MIS_TAKEOFF_ALT"]
+            self.say(SEVERITY_INFO, f"Using default takeoff altitude: {self.params['MIS_TAKEOFF_ALT']:.1f} m")
+        if target_down > state.down_m:
+            target_down = state.down_m                      # PX4 does not go down
+            self.say(SEVERITY_CRITICAL, "Already higher than takeoff altitude")
         self._clear_failsafe()
         self._switch(now, state, Mode.TAKEOFF)
-        self._takeoff_down_m = home_down - max(height, 1.0)
+        self._takeoff_down_m = target_down
         return Decision(ACCEPTED)
 
     def land(self, now: float, state: QuadState) -> Decision:
@@ -251,10 +263,12 @@ class Px4Logic(FlightLogic):
         if mode == Mode.OFFBOARD:
             return self.offboard_target
         if mode == Mode.TAKEOFF:
+            if self._landed(state) and self._takeoff_down_m > state.down_m - TAKEOFF_REACHED_M:
+                return None     # nothing to climb to: idle on the ground, still in Takeoff
             carrot = self._carrot
             carrot.advance((carrot.north_m, carrot.east_m, self._takeoff_down_m), 0.0,
                            p["MPC_TKO_SPEED"], p["MPC_Z_VEL_MAX_DN"], dt)
-            if abs(state.down_m - self._takeoff_down_m) < TAKEOFF_REACHED_M:
+            if abs(state.down_m - self._takeoff_down_m) < TAKEOFF_REACHED_M and not self._landed(state):
                 self.say(SEVERITY_INFO, "Takeoff complete, holding")
                 self._switch(now, state, Mode.HOLD)
                 self._hold_target = ControlTarget(carrot.north_m, carrot.east_m, self._takeoff_down_m,

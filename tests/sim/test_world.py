@@ -165,6 +165,49 @@ def test_px4_offboard_loss_action_hold_is_a_parameter_away():
     assert world.state.down_m == pytest.approx(-10.0, abs=0.5)
 
 
+def test_px4_takes_nav_takeoff_altitude_as_amsl_so_mavproxys_takeoff_15_stays_on_the_ground():
+    """Real PX4 v1.17 (navigator/takeoff.cpp): 15 m AMSL under a 488 m home is below the
+    vehicle, "Already higher than takeoff altitude", no climb, auto-disarm (COM_DISARM_PRFLT)."""
+    # Given PX4 ready on the ground at 488 m AMSL, armed in Hold
+    world = px4_world()
+    c = Client(world)
+    c.pump(2.5)
+    c.command(d.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    c.pump(0.1)
+
+    # When a client sends MAVProxy's `takeoff 15`: NAV_TAKEOFF with param7 = 15
+    c.command(d.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 15.0)
+    c.pump(5.0)
+
+    # Then PX4 accepts it, says it is already higher, and does not climb
+    assert c.acks(d.MAV_CMD_NAV_TAKEOFF) == [d.MAV_RESULT_ACCEPTED]
+    texts = [(m.severity, m.text) for m in c.messages("STATUSTEXT")]
+    assert (d.MAV_SEVERITY_CRITICAL, "Already higher than takeoff altitude") in texts
+    assert world.state.on_ground and not any("Takeoff complete" in t for _, t in texts)
+
+    # And it disarms itself COM_DISARM_PRFLT (10 s) after arming
+    assert world.autopilot.logic.armed
+    assert c.pump(6.0, until=lambda c: not c.world.autopilot.logic.armed)
+    assert any("auto preflight disarming" in m.text for m in c.messages("STATUSTEXT"))
+
+
+def test_px4_climbs_to_an_amsl_takeoff_altitude_and_holds_there():
+    # Given PX4 ready on the ground at 488 m AMSL, armed
+    world = px4_world()
+    c = Client(world)
+    c.pump(2.5)
+    c.command(d.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+
+    # When a client asks for 488 + 15 m AMSL
+    c.command(d.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, ORIGIN.alt_m + 15.0)
+
+    # Then it climbs to 15 m above home, and holds there
+    assert c.pump(30.0, until=lambda c: c.world.state.down_m < -14.7)
+    c.pump(3.0)
+    assert c.heartbeat.custom_mode == PX4_HOLD
+    assert world.state.down_m == pytest.approx(-15.0, abs=0.4)
+
+
 def test_ardupilot_guided_arm_takeoff_and_position_target_over_bytes():
     # Given ArduPilot with its position estimate ready at 2 s, asked for local position at 10 Hz
     world = World("ardupilot", ORIGIN, param_overrides={"SIM_EKF_READY_T": 2.0})
