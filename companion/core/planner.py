@@ -12,8 +12,8 @@ Failures are raised, typed (companion.core.errors): NoPath (no free route),
 StartBlocked (no free cell reachable at all), InvalidInput (NaN, bad shapes).
 companion.core.safety maps each to an action. One exception: when the start is
 inside a zone (an animal came at the drone) and the goal is cut off, the
-plan still escapes and then ends at the reachable cell nearest the goal
-(goal_substituted and goal_unreachable): getting out comes first.
+plan still escapes and ends at the way out (goal_substituted and
+goal_unreachable): getting out comes first.
 
 The grid
 --------
