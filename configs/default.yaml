@@ -132,6 +132,11 @@ mission:
   acceptance_radius_m: 3.0
   final_action: land            # hold | land | rtl
   arm_and_takeoff: true         # false: wait for the pilot to switch to OFFBOARD / GUIDED
+  # Started with the vehicle already armed (a restart mid-flight): never arm,
+  # take off or switch modes; once the vehicle is in OFFBOARD / GUIDED,
+  # hold (keep station, keeping animals out) | continue (the survey, from the
+  # nearest waypoint) | never (stay out, only report).
+  resume: hold
   # Waypoints in local NED metres ({north_m, east_m}) or geodetic ({lat_deg,
   # lon_deg}, converted about GPS_GLOBAL_ORIGIN / HOME); altitude_m is optional
   # (default takeoff_alt_m).

@@ -11,17 +11,22 @@ simply falls silent. The world then flies on alone for `fly_on_s` (the
 animals keep walking, the autopilot's own modes and failsafes act) and the
 outcome says what came of it, by ground truth: disturbances and descents
 inside a caution ring after the stop, and where and how the vehicle ended.
+`restart_companion` then starts a new companion on the vehicle as it is.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from companion.app.lockstep import companion_time, fly
+from companion.app.lockstep import COMPANION_TICK_S, companion_time, fly, world_pipe
 from companion.core.config import CompanionConfig
+from companion.core.node import Node
+from companion.mavlink.bridge import CompanionBridge
+from companion.mavlink.driver import Driver, Port
 from sim.judge import SINK_RATE_LIMIT_M_S
+from sim.world import World
 
 HOW = ("term", "kill")
 
@@ -38,6 +43,7 @@ class HandoverOutcome:
     airborne: bool
     in_caution_ring: bool          # at the end, horizontally inside any animal's caution ring
     altitude_change_m: float       # at the end, against the stop (negative: lower)
+    world: World = field(repr=False, compare=False)    # as the flight left it (restart_companion)
 
     @property
     def safe(self) -> bool:
@@ -70,10 +76,10 @@ def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None
     logic = world.autopilot.logic
     return HandoverOutcome(how, stop_at_s, phase, len(world.judge.disturbances()) - before,
                            round(sinking_s, 3), logic.mode.value, logic.armed, not world.state.on_ground,
-                           _in_ring(world, caution_m), round(down_at_stop - world.state.down_m, 2))
+                           _in_ring(world, caution_m), round(down_at_stop - world.state.down_m, 2), world)
 
 
-def _in_ring(world, caution_m: np.ndarray) -> bool:
+def _in_ring(world: World, caution_m: np.ndarray) -> bool:
     if not len(caution_m):
         return False
     animals = world.animals.positions()
@@ -87,3 +93,34 @@ def describe(outcome: HandoverOutcome) -> str:
     return (f"{outcome.how} at {outcome.stop_at_s:.0f} s ({outcome.phase_at_stop}): {outcome.disturbances} "
             f"disturbed, {outcome.descents_in_ring:.1f} s descending in a ring, ends {outcome.mode}, "
             f"{'armed' if outcome.armed else 'disarmed'}, {held}, {where}")
+
+
+@dataclass(frozen=True)
+class Restart:
+    phase: str                     # the new companion's phase at the end
+    said: tuple[str, ...]          # its operator texts
+    modes: tuple[str, ...]         # the autopilot modes seen while it ran, in order
+    disturbances: int              # counted by the judge after the restart
+    airborne: bool
+
+
+def restart_companion(world: World, config: CompanionConfig, species, *, run_s: float) -> Restart:
+    """A new companion process on a vehicle already flying (`world`, left as
+    a stop left it): a new node and loop, flown for `run_s` of sim time."""
+    node = Node(config, species)
+    bridge = CompanionBridge(node)
+    driver = Driver(bridge, [Port("autopilot", world_pipe(world), bridge.codec.decode_packets)])
+    before, end = len(world.judge.disturbances()), world.now + run_s
+    modes: list[str] = []
+
+    def note_mode(_now: float) -> None:
+        mode = world.autopilot.logic.mode.value
+        if not modes or modes[-1] != mode:
+            modes.append(mode)
+
+    world.drain()                                   # what nobody read while no companion ran
+    tick_s = max(1, round(COMPANION_TICK_S / world.dt)) * world.dt
+    driver.run(lambda: companion_time(world.now), wait_s=tick_s, done=lambda: world.now >= end,
+               wait_first=True, after_pass=note_mode)
+    return Restart(node.phase.value, tuple(e.text for e in node.events if not e.autopilot), tuple(modes),
+                   len(world.judge.disturbances()) - before, not world.state.on_ground)

@@ -336,6 +336,7 @@ class MissionConfig:
     acceptance_radius_m: float | None = None
     final_action: Literal["hold", "land", "rtl"] = "hold"
     arm_and_takeoff: bool = False
+    resume: Literal["hold", "continue", "never"] = "never"    # started with the vehicle armed: core.resume
 
     def __post_init__(self) -> None:
         _positive("takeoff_alt_m", self.takeoff_alt_m)

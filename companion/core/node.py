@@ -8,8 +8,7 @@ Values in are the codec's translations (companion.core.telemetry,
 companion.core.messages.AnimalObservation); values out are turned into MAVLink by
 companion.mavlink.bridge. No clock, no sockets: the daemon (wall clock),
 replay (the log's clock) and lockstep tests (the sim's clock) drive it alike.
-
-Phases of a flight: companion.core.phase.
+Phases of a flight: companion.core.phase; a start with the vehicle armed: companion.core.resume.
 """
 
 from __future__ import annotations
@@ -37,6 +36,7 @@ from companion.core.messages import (
 from companion.core.mission import Goal, MissionProgress, resolve_goals
 from companion.core.navigator import Navigator, NavStep
 from companion.core.phase import COMMANDING, Phase
+from companion.core.resume import armed_at_start_text, resumed_goals
 from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
 from companion.core.state import NedState
@@ -85,6 +85,7 @@ class Node:
         self._launch_ned: tuple[float, float, float] | None = None
         self._takeoff_since_s = -math.inf
         self._engaged = False
+        self._resuming: str | None = None      # mission.resume, when we started with the vehicle armed
         self._detector_clocks = DetectorClocks()
         self.last_setpoint: Setpoint | None = None
         self._plan_for: Goal | None = None      # the goal to plan for after this tick's output
@@ -192,7 +193,13 @@ class Node:
         if not self._telemetry_fresh(now):
             return
         self._say(now, SEVERITY_INFO, "Companion: position received")
-        if self.config.mission.arm_and_takeoff:
+        flavor, hb = self._bound()
+        if hb.armed:                # a restart mid-flight: never arm, take off or switch modes (core.resume)
+            self._resuming = resume = self.config.mission.resume
+            self.phase = Phase.STOPPED if resume == "never" else Phase.WAIT_PILOT
+            self._say(now, SEVERITY_WARNING, armed_at_start_text(flavor.mode_name(hb), resume,
+                                                                 flavor.in_command_mode(hb), flavor.command_mode))
+        elif self.config.mission.arm_and_takeoff:
             self.phase = Phase.ARMING
             self._arming_since_s = now
         else:
@@ -252,9 +259,8 @@ class Node:
             self._say(now, SEVERITY_WARNING, "Companion: no EKF origin for lat/lon waypoints")
             log.warning("%s", exc)
             return
-        if not goals:
-            # No survey: keep station where we are, still keeping animals out.
-            goals = (Goal(*self._position_ned(), "station"),)
+        if self._resuming is not None or not goals:     # resumed, or no survey: keep station, keep animals out
+            goals = resumed_goals(goals, self._position_ned(), self._resuming or "hold")
         self.mission = MissionProgress(goals, self.config.acceptance_radius_m)
         self.phase = Phase.MISSION
         self._say(now, SEVERITY_INFO, f"Companion: mission started, {len(goals)} waypoints")
@@ -302,11 +308,8 @@ class Node:
         if flavor.in_final_mode(hb, "land"):
             self.phase = Phase.DONE
             return
-        if not self._telemetry_fresh(now):
-            return
-        if self._animal_within_standoff(now):
-            return
-        self._command(now, "final", flavor.final("land"))
+        if self._telemetry_fresh(now) and not self._animal_within_standoff(now):
+            self._command(now, "final", flavor.final("land"))
 
     def _animal_within_standoff(self, now: float) -> bool:
         """Is any tracked animal closer than the climb/descent stand-off?
@@ -334,9 +337,7 @@ class Node:
                                             self.tracks, goal)
 
     def shutdown(self, now: float) -> list[NodeOutput]:
-        """The daemon is stopping: stop commanding, leave the vehicle holding
-        (a PX4 without setpoints would take its offboard-loss failsafe, RTL,
-        straight over the animals), and tell the operator."""
+        """The daemon is stopping: stop commanding, hand the vehicle to its hold (safety.HAND_OVERS), tell the operator."""
         self._stop(now, Reason.SHUTTING_DOWN)
         out, self._out = self._out, []
         return out
@@ -394,7 +395,6 @@ class Node:
         return (p.north_m, p.east_m, p.down_m)
 
     def _bound(self) -> tuple[Flavor, Heartbeat]:
-        """The bound autopilot's flavor and last HEARTBEAT: every phase after
-        WAIT_AUTOPILOT has both (the binding HEARTBEAT sets them)."""
+        """The bound autopilot's flavor and last HEARTBEAT (every phase after WAIT_AUTOPILOT has both)."""
         assert self.flavor is not None and self.heartbeat is not None, "no autopilot bound yet"
         return self.flavor, self.heartbeat

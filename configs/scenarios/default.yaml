@@ -101,6 +101,7 @@ mission:
   cruise_speed_m_s: 5
   acceptance_radius_m: 3
   arm_and_takeoff: true
+  resume: hold
   final_action: land
   waypoints:
     - {north_m: 0, east_m: 100}

@@ -1,11 +1,16 @@
-"""Safe hand-overs (issue 11 item 1): when the companion stops commanding,
-the vehicle is left in a mode that holds position and altitude with no pilot,
-and flies on alone for minutes without coming down on the animals.
-Lockstep (companion.app.handover), both flavors, by ground truth."""
+"""Safe hand-overs: when the companion stops commanding, the vehicle is left
+in a mode that holds position and altitude with no pilot, and flies on alone
+for minutes without coming down on the animals; a companion restarted on a
+flying vehicle never arms, takes off or fights its mode, and resumes only as
+`mission.resume` says. Lockstep (companion.app.handover), by ground truth."""
+
+import dataclasses
 
 import pytest
 
-from companion.app.handover import stop_and_fly_on
+from companion.app.handover import restart_companion, stop_and_fly_on
+from companion.app.lockstep import companion_config
+from companion.configfiles.reader import load_species
 from sim.scenario import load_scenario
 
 # A drone hovering at 30 m inside an elephant's caution ring (200 m), outside its keep-out (100 m).
@@ -60,3 +65,40 @@ def test_a_silent_ardupilot_companion_leaves_guided_hovering(hover_in_ring):
     # Then GUIDED keeps its last position target (no GUID_TIMEOUT for position targets)
     assert (outcome.mode, outcome.airborne) == ("guided", True)
     assert outcome.safe and abs(outcome.altitude_change_m) < 1.0
+
+
+def resume_config(scenario, resume):
+    config = companion_config(scenario)
+    return dataclasses.replace(config, mission=dataclasses.replace(config.mission, resume=resume))
+
+
+def test_a_companion_restarted_in_guided_resumes_holding_without_arming_or_taking_off(hover_in_ring):
+    # Given an ArduPilot whose companion was killed mid-flight (GUIDED keeps its last target)
+    world = stop_and_fly_on(hover_in_ring, "ardupilot", stop_at_s=60.0, how="kill", fly_on_s=20.0).world
+
+    # When a new companion starts with resume: hold
+    restarted = restart_companion(world, resume_config(hover_in_ring, "hold"), load_species(), run_s=60.0)
+
+    # Then it says what it found, takes over in GUIDED and keeps station: never a take-off or another mode
+    assert "Armed in GUIDED: companion resumes (hold)" in restarted.said
+    assert restarted.phase in ("mission", "holding")
+    assert restarted.modes == ("guided",)
+    assert restarted.airborne and restarted.disturbances == 0
+    assert not any("taking off" in text for text in restarted.said)
+
+
+@pytest.mark.parametrize("resume", ["hold", "never"])
+def test_a_companion_restarted_after_a_px4_failsafe_never_fights_the_return(hover_in_ring, resume):
+    # Given a PX4 whose companion was killed: it is returning (RTL)
+    world = stop_and_fly_on(hover_in_ring, "px4", stop_at_s=60.0, how="kill", fly_on_s=2.0).world
+    assert world.autopilot.logic.mode.value == "rtl"
+
+    # When a new companion starts
+    restarted = restart_companion(world, resume_config(hover_in_ring, resume), load_species(), run_s=30.0)
+
+    # Then it reports the state and leaves the mode alone: the pilot's to change
+    expected = ("Armed in AUTO.RTL: select OFFBOARD to resume" if resume == "hold"
+                else "Armed in AUTO.RTL: companion stays out")
+    assert expected in restarted.said
+    assert restarted.modes[0] == "rtl" and "offboard" not in restarted.modes and "hold" not in restarted.modes
+    assert restarted.phase == ("wait_pilot" if resume == "hold" else "stopped")
