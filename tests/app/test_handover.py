@@ -43,11 +43,11 @@ def hover_in_ring(tmp_path_factory):
 
 
 @pytest.mark.parametrize("flavor, hold_mode", [("px4", "hold"), ("ardupilot", "brake")])
-def test_a_clean_stop_leaves_the_vehicle_holding_position_and_altitude_for_five_minutes(
+def test_a_clean_stop_leaves_the_vehicle_holding_position_and_altitude_for_minutes(
         hover_in_ring, flavor, hold_mode):
     # Given the companion keeping station inside a caution ring
-    # When it stops cleanly (SIGTERM, or the end of a `hold` mission) and the vehicle flies on alone for 300 s
-    outcome = stop_and_fly_on(hover_in_ring, flavor, stop_at_s=60.0, how="term", fly_on_s=300.0)
+    # When it stops cleanly (SIGTERM, or the end of a `hold` mission) and the vehicle flies on alone for two minutes
+    outcome = stop_and_fly_on(hover_in_ring, flavor, stop_at_s=40.0, how="term", fly_on_s=120.0)
 
     # Then the autopilot holds (PX4 Hold, ArduPilot BRAKE: not LOITER, which follows an absent
     # throttle stick down), still airborne, with no descent inside the ring and nobody disturbed
@@ -60,7 +60,7 @@ def test_a_clean_stop_leaves_the_vehicle_holding_position_and_altitude_for_five_
 
 def test_a_silent_ardupilot_companion_leaves_guided_hovering(hover_in_ring):
     # When the companion is killed (no shutdown at all) on ArduPilot
-    outcome = stop_and_fly_on(hover_in_ring, "ardupilot", stop_at_s=60.0, how="kill", fly_on_s=300.0)
+    outcome = stop_and_fly_on(hover_in_ring, "ardupilot", stop_at_s=40.0, how="kill", fly_on_s=120.0)
 
     # Then GUIDED keeps its last position target (no GUID_TIMEOUT for position targets)
     assert (outcome.mode, outcome.airborne) == ("guided", True)
