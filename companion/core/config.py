@@ -279,11 +279,13 @@ class TracksConfig:
     # ... unless a report differs by this many sigmas (a real change). The test is on a 2-D deviation:
     # noise passes k sigmas in exp(-k^2/2) of reports, 0.2 % at 3.5 (every ~90 s at 5 Hz), 4e-6 at 5.
     velocity_reset_sigmas: float = 5.0
+    roam_window_s: float = 60.0         # history that tells a meandering animal from a walker (0: off; core.roaming)
 
     def __post_init__(self) -> None:
         _positive("track_timeout_s", self.track_timeout_s)
         _non_negative("velocity_smoothing_s", self.velocity_smoothing_s)
         _positive("velocity_reset_sigmas", self.velocity_reset_sigmas)
+        _non_negative("roam_window_s", self.roam_window_s)
         _positive("max_speed_m_s", self.max_speed_m_s)
         for name, speed in self.species_max_speed_m_s.items():
             _positive(f"species_max_speed_m_s.{name}", speed)

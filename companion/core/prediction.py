@@ -33,6 +33,10 @@ the animal can reach over the horizon while the drone could be near it:
   with sigma growing over `horizon_s` (companion.core.tracks) and no further
   (the long sweep is about where the animal goes; replanning at 10 Hz keeps
   the uncertainty fresh);
+* a meandering animal (companion.core.roaming: its history shows it walked
+  to and fro) is swept over `horizon_s` only, plus one disc over the area it
+  roamed in, grown by the radius below: bounded by what its track supports,
+  not a line along whichever way it faced;
 * a disc at time t is dropped when the drone, from `vehicle_ne`, cannot
   reach it before the animal has moved on — at `drone_speed_m_s` up to the
   animal's caution ring and at most its max approach speed inside it (the
@@ -56,6 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from companion.core.errors import InvalidInput
+from companion.core.roaming import Roam
 from companion.core.species import Species, SpeciesTable
 from companion.core.state import NedState
 from companion.core.tracks import PredictedAnimal
@@ -87,6 +92,7 @@ class AnimalZone(NedState):
     max_approach_speed_m_s: float
     forbid_descent: bool
     velocity_sigma_m_s: float = 0.0
+    roam: Roam | None = None        # meandering (core.roaming): swept over horizon_s only, plus its roamed area
 
     @property
     def track_id(self) -> int:
@@ -196,7 +202,7 @@ def animal_zones(animals: Sequence[PredictedAnimal], species: SpeciesTable, *, f
             sigma_m=a.sigma_m, sigma_growth_m_s=a.sigma_growth_m_s,
             blocks=keepout > 0, keepout_m=keepout, caution_m=caution,
             max_approach_speed_m_s=speed, forbid_descent=no_descent,
-            velocity_sigma_m_s=a.velocity_sigma_m_s))
+            velocity_sigma_m_s=a.velocity_sigma_m_s, roam=a.roam))
     return tuple(zones)
 
 
@@ -218,10 +224,16 @@ def sweep_horizon_s(zone: AnimalZone, p: SweepParams) -> float:
     the drone is near it all that time (research §6(b)3: no interception) —
     capped at `max_horizon_s`."""
     speed = math.hypot(zone.v_north_m_s, zone.v_east_m_s)
-    if p.max_horizon_s <= p.horizon_s or not _faster_than_noise(zone, speed):
+    if p.max_horizon_s <= p.horizon_s or zone.roam is not None or not _faster_than_noise(zone, speed):
         return p.horizon_s
+    return _near_s(zone, p)
+
+
+def _near_s(zone: AnimalZone, p: SweepParams) -> float:
+    """How long the drone could be near a zone: crossing its caution ring at
+    the approach speed, within [horizon_s, max_horizon_s]."""
     crossing_s = 2.0 * zone.caution_m / min(zone.max_approach_speed_m_s, p.drone_speed_m_s)
-    return min(max(p.horizon_s, crossing_s), p.max_horizon_s)
+    return min(max(p.horizon_s, crossing_s), max(p.max_horizon_s, p.horizon_s))
 
 
 def approaching(zone: AnimalZone, north_m: float, east_m: float, now: float, p: SweepParams) -> bool:
@@ -244,6 +256,19 @@ def _faster_than_noise(zone: AnimalZone, speed_m_s: float) -> bool:
 
 def _zone_discs(zone: AnimalZone, p: SweepParams, now: float,
                 vehicle_ne: tuple[float, float] | None) -> list[Disc]:
+    swept = _swept_discs(zone, p, now, vehicle_ne)
+    speed = math.hypot(zone.v_north_m_s, zone.v_east_m_s)
+    if zone.roam is not None and _faster_than_noise(zone, speed):
+        # What its history supports, over as long as a walker would be swept (a standing
+        # animal's jitter is no roaming: its one disc already covers it).
+        roam = zone.roam
+        reach = roam.reach_m(_near_s(zone, p), speed)
+        swept.append(Disc(roam.north_m, roam.east_m, reach + p.radius_m(zone, now), now, zone.key))
+    return swept
+
+
+def _swept_discs(zone: AnimalZone, p: SweepParams, now: float,
+                 vehicle_ne: tuple[float, float] | None) -> list[Disc]:
     horizon = sweep_horizon_s(zone, p)
     end = now + horizon
     sigma_end = now + p.horizon_s      # uncertainty grows over horizon_s only: we replan long before

@@ -56,6 +56,7 @@ from dataclasses import dataclass
 
 from companion.core.config import TracksConfig
 from companion.core.messages import AnimalObservation, PositionFrame
+from companion.core.roaming import Roam, RoamHistory
 from companion.core.species import normalize_name
 from companion.core.state import NedState
 
@@ -106,6 +107,7 @@ class PredictedAnimal(NedState):
     age_s: float                          # time since the observation
     alert_radius_override_m: float | None = None
     velocity_sigma_m_s: float = 0.0       # as reported: tells a walking animal from velocity noise
+    roam: Roam | None = None              # meandering: the area its history says it roams (core.roaming)
 
     @property
     def track_id(self) -> int:
@@ -123,7 +125,7 @@ class PredictedAnimal(NedState):
             self.v_north_m_s, self.v_east_m_s, key=self.key, species=self.species, confidence=self.confidence,
             sigma_m=self.sigma_m + self.sigma_growth_m_s * abs(dt), sigma_growth_m_s=self.sigma_growth_m_s,
             age_s=self.age_s + dt, alert_radius_override_m=self.alert_radius_override_m,
-            velocity_sigma_m_s=self.velocity_sigma_m_s)
+            velocity_sigma_m_s=self.velocity_sigma_m_s, roam=self.roam)
 
 
 @dataclass(frozen=True)
@@ -133,6 +135,8 @@ class _Track:
     position: tuple[float, float]       # smoothed (north, east) m at obs.time_s
     velocity: tuple[float, float]       # smoothed (north, east) m/s
     velocity_var: float                 # its per-axis variance (m/s)²
+    roam: RoamHistory = RoamHistory()   # kept across velocity restarts: a meander is many restarts
+    meander: Roam | None = None         # roam.meander() as of the last sample (every few seconds)
 
 
 def _smoothed(old: _Track | None, obs: AnimalObservation,
@@ -193,7 +197,12 @@ class TrackTable:
             if jump is not None:
                 return self._reject("implausible_jump", jump, obs=obs)
         position, velocity, variance = _smoothed(old, obs, self.config)
-        self._tracks[key] = _Track(obs, old.first_seen_s if old else now, position, velocity, variance)
+        speed, window = math.hypot(*velocity), self.config.roam_window_s
+        history = old.roam if old else RoamHistory()
+        roam = history.add(obs.time_s, *position, speed, window)
+        meander = roam.meander(speed, window) if roam is not history else old.meander if old else None
+        self._tracks[key] = _Track(obs, old.first_seen_s if old else now, position, velocity, variance,
+                                   roam, meander)
         return Accepted(key, new=old is None)
 
     def expire(self, now: float) -> list[tuple[int, int]]:
@@ -274,7 +283,7 @@ class TrackTable:
             key=key, species=obs.species, confidence=float(obs.confidence), sigma_m=obs.position_sigma_m,
             sigma_growth_m_s=max(obs.velocity_sigma_m_s, self.config.sigma_growth_m_s), age_s=0.0,
             alert_radius_override_m=override if override else None,   # 0 = no override (wildlife.xml)
-            velocity_sigma_m_s=math.sqrt(track.velocity_var))
+            velocity_sigma_m_s=math.sqrt(track.velocity_var), roam=track.meander)
 
     def _check(self, obs: AnimalObservation, now: float) -> tuple[str, str] | None:
         cfg = self.config
