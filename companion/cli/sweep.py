@@ -1,7 +1,10 @@
 """`companion sweep FAMILY.yaml ... --seeds 1-20 --configs ours,classic --out DIR`
 
 Flies every (family, seed, config) in lockstep on Dask (a local cluster of
---workers processes, or --scheduler tcp://HOST:8786), appends each result to
+--workers processes, --scheduler tcp://HOST:8786, or batch jobs on a SLURM or
+PBS queue: --cluster slurm|pbs --jobs N --job-cores C --job-memory M
+--walltime HH:MM:SS [--queue Q] [--account A]; --dry-run prints the job
+script and submits nothing), appends each result to
 DIR/results.jsonl as it lands (a rerun skips what is there), and writes
 DIR/summary.md. Bad input (seeds, config names, a missing family file) is
 exit code 2.
@@ -14,6 +17,7 @@ import sys
 from pathlib import Path
 
 from companion.core.errors import InvalidInput
+from companion.sweep.batch import KINDS, BatchSpec, batch_cluster
 from companion.sweep.flight import CONFIGS
 
 HELP = "fly scenario families over many seeds and planner configs (Dask), results.jsonl + summary.md"
@@ -30,7 +34,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--configs", default="ours,classic", help=f"comma list of {', '.join(CONFIGS)}")
     parser.add_argument("--out", required=True, type=Path, help="output folder (results.jsonl, summary.md)")
     parser.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
-    parser.add_argument("--scheduler", default=None, help="a running Dask scheduler, e.g. tcp://HOST:8786")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", default=None, help="a running Dask scheduler, e.g. tcp://HOST:8786")
+    where.add_argument("--cluster", choices=KINDS, help="submit workers as batch jobs (dask-jobqueue); the "
+                       "jobs need this environment and the family files at the same paths")
+    batch = parser.add_argument_group("batch jobs (--cluster)")
+    batch.add_argument("--jobs", type=int, default=1, help="batch jobs to run (default 1)")
+    batch.add_argument("--job-cores", type=int, default=1, help="worker processes per job (default 1)")
+    batch.add_argument("--job-memory", default="4GB", help="memory per job (default 4GB)")
+    batch.add_argument("--walltime", default="02:00:00", help="per job (default 02:00:00)")
+    batch.add_argument("--queue", help="SLURM partition / PBS queue")
+    batch.add_argument("--account", help="account to charge")
+    batch.add_argument("--dry-run", action="store_true", help="print the job script, submit nothing")
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -67,9 +82,19 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidInput("FAMILY.yaml", family, "no such file")
     if args.workers < 1:
         raise InvalidInput("--workers", args.workers, "must be >= 1")
+    batch = None
+    if args.cluster is not None:
+        batch = BatchSpec(args.cluster, jobs=args.jobs, cores=args.job_cores, memory=args.job_memory,
+                          walltime=args.walltime, queue=args.queue, account=args.account)
+        if args.dry_run:
+            cluster = batch_cluster(batch)
+            print(cluster.job_script())
+            cluster.close()
+            return 0
     # Dask only when a sweep really runs (not for `companion --help`).
     from companion.sweep.engine import run_sweep
-    outcome = run_sweep(args.families, seeds, configs, args.out, workers=args.workers, scheduler=args.scheduler)
+    outcome = run_sweep(args.families, seeds, configs, args.out, workers=args.workers, scheduler=args.scheduler,
+                        batch=batch)
     print(f"sweep: {outcome.flown} flown, {outcome.skipped} already on file, {outcome.failed} failed;"
           f" {outcome.summary_path}", file=sys.stderr)
     return 0 if outcome.failed == 0 else 1

@@ -5,7 +5,9 @@
 Local by default: a `distributed.LocalCluster` of `workers` single-threaded
 processes (the planner and the World hold the GIL; threads would not help).
 `scheduler="tcp://HOST:8786"` uses a running cluster instead; its workers
-need this package and the family files at the same paths. Each flight is
+need this package and the family files at the same paths. `batch=BatchSpec(
+"slurm" | "pbs", ...)` submits batch jobs of workers to a cluster's queue
+(companion.sweep.batch, dask-jobqueue) and runs the scheduler here. Each flight is
 one task with `retries=2`, so a worker that dies costs a retry, not the
 sweep. Results stream back through `as_completed` into the ResultStore, and
 a tqdm bar (with ETA) on stderr counts them.
@@ -24,6 +26,7 @@ from distributed import Client, LocalCluster, as_completed
 from tqdm import tqdm
 
 from companion.core.errors import InvalidInput
+from companion.sweep.batch import BatchSpec, batch_cluster
 from companion.sweep.family import load_family
 from companion.sweep.flight import fly_one
 from companion.sweep.stats import write_summary
@@ -42,9 +45,11 @@ class SweepOutcome:
 
 def run_sweep(family_paths: Sequence[str | Path], seeds: Iterable[int], configs: Sequence[str],
               out_dir: str | Path, *, workers: int = 2, scheduler: str | None = None,
-              time_limit_s: float | None = None, client: Client | None = None) -> SweepOutcome:
+              batch: BatchSpec | None = None, time_limit_s: float | None = None,
+              client: Client | None = None) -> SweepOutcome:
     """Fly every (family, seed, config) not yet in `out_dir`/results.jsonl.
-    `client`: an existing Dask client (tests); else `scheduler`, else a LocalCluster."""
+    `client`: an existing Dask client (tests); else `scheduler`, else `batch`
+    jobs, else a LocalCluster."""
     store = ResultStore(out_dir)
     by_name: dict[str, str] = {}
     for p in family_paths:
@@ -58,7 +63,7 @@ def run_sweep(family_paths: Sequence[str | Path], seeds: Iterable[int], configs:
     skipped = len(wanted) - len(todo)
     failed = 0
     if todo:
-        with _client(client, scheduler, workers) as dask:
+        with _client(client, scheduler, workers, batch) as dask:
             futures = {dask.submit(fly_one, by_name[f], s, c, time_limit_s, key=f"fly-{f}-{s}-{c}",
                                    retries=TASK_RETRIES, pure=False): (f, s, c) for f, s, c in todo}
             with tqdm(total=len(todo), desc="sweep", unit="flight", file=sys.stderr) as bar:
@@ -76,8 +81,9 @@ def run_sweep(family_paths: Sequence[str | Path], seeds: Iterable[int], configs:
 class _client:
     """The given client (left open), or one this sweep opens and closes."""
 
-    def __init__(self, given: Client | None, scheduler: str | None, workers: int) -> None:
-        self.given, self.scheduler, self.workers = given, scheduler, workers
+    def __init__(self, given: Client | None, scheduler: str | None, workers: int,
+                 batch: BatchSpec | None = None) -> None:
+        self.given, self.scheduler, self.workers, self.batch = given, scheduler, workers, batch
         self.opened: list[Any] = []
 
     def __enter__(self) -> Client:
@@ -88,6 +94,11 @@ class _client:
         logging.getLogger("distributed").setLevel(logging.WARNING)
         if self.scheduler is not None:
             client = Client(self.scheduler)
+        elif self.batch is not None:
+            cluster = batch_cluster(self.batch)
+            cluster.scale(jobs=self.batch.jobs)
+            self.opened.append(cluster)
+            client = Client(cluster)
         else:
             cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                    dashboard_address=":0", silence_logs=logging.WARNING)   # any free port
