@@ -42,7 +42,7 @@ class BatchSpec:
 
 def batch_cluster(spec: BatchSpec, scheduler_host: str | None = None) -> Any:
     """The dask-jobqueue cluster for `spec`, not yet scaled (`cluster.scale(jobs=spec.jobs)` submits)."""
-    from dask_jobqueue import PBSCluster, SLURMCluster      # only when a batch sweep runs
+    from dask_jobqueue import PBSCluster, SLURMCluster  # only when a batch sweep runs
 
     scheduler: dict[str, Any] = {"dashboard_address": ":0"}
     if scheduler_host is not None:
