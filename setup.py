@@ -9,6 +9,11 @@ setup(
             # -ffp-contract=off: no fused multiply-add (aarch64 contracts by
             # default), so costs match the pure-Python reference bit for bit.
             extra_compile_args=["-O3", "-ffp-contract=off"],
-        )
+        ),
+        Extension(
+            "companion.core._discs",
+            sources=["companion/core/_discs.c"],
+            extra_compile_args=["-O3"],
+        ),
     ],
 )

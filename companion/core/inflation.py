@@ -10,7 +10,7 @@ Every footprint is, row by row, one contiguous run of cells, so masks are
 stored as half-widths per row offset: that makes dense dilation a handful of
 shifted ORs instead of one per footprint cell.
 
-Pure: numpy only, no clock, no I/O.
+Pure: numpy and a compiled rasteriser (companion.core._discs), no clock, no I/O.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from typing import Any, TypeAlias, cast
 
 import numpy as np
 
+from companion.core import _discs
 from companion.core.errors import InvalidInput
 
 Centers: TypeAlias = np.ndarray | Sequence[Sequence[int]]      # N (row, col) cells
@@ -118,17 +119,36 @@ def stamp(shape: tuple[int, int], centers: Centers, radii_cells: Radii,
         out = np.zeros((rows, cols), dtype=bool)
     elif out.shape != (rows, cols) or out.dtype != bool:
         raise InvalidInput("out", getattr(out, "shape", out), f"must be a bool array of shape {(rows, cols)}")
-    for (r, c), n in zip(centers.tolist(), radii.tolist()):
-        r0, r1, c0, c1 = r - n, r + n + 1, c - n, c + n + 1
-        if r1 <= 0 or c1 <= 0 or r0 >= rows or c0 >= cols:
-            continue
-        mask = _mask(n, footprint)
-        # Clip the window and the mask together at the grid border.
-        mr0, mc0 = max(0, -r0), max(0, -c0)
-        mr1 = mask.shape[0] - max(0, r1 - rows)
-        mc1 = mask.shape[1] - max(0, c1 - cols)
-        out[max(r0, 0):min(r1, rows), max(c0, 0):min(c1, cols)] |= mask[mr0:mr1, mc0:mc1]
+    _paint(out, centers, radii, footprint, 1.0)
     return out
+
+
+def paint(out: np.ndarray, centers: Centers, radii_cells: Radii, value: float,
+          footprint: str = "disk") -> np.ndarray:
+    """Set every cell of a float32 layer that the footprints cover (each centre
+    grown by its own radius in cells, centres may lie off the grid) to `value`;
+    cells outside keep theirs. Returns `out`."""
+    if not (isinstance(out, np.ndarray) and out.ndim == 2 and out.dtype == np.float32):
+        raise InvalidInput("out", getattr(out, "shape", out), "must be a 2-D float32 array")
+    if not (isinstance(value, (int, float, np.number)) and math.isfinite(value)):
+        raise InvalidInput("value", value, "must be a finite number")
+    _check_footprint(footprint)
+    centers = _check_centers(centers)
+    radii = _check_radii(radii_cells, len(centers))
+    _paint(out, centers, radii, footprint, float(value))
+    return out
+
+
+def _paint(out: np.ndarray, centers: np.ndarray, radii: np.ndarray, footprint: str, value: float) -> None:
+    """The union of the footprints, row by row in the compiled rasteriser
+    (companion.core._discs): the same cells as ORing _mask(n) at each centre."""
+    if not len(centers):
+        return
+    target = out if out.flags.c_contiguous else np.ascontiguousarray(out)
+    _discs.paint(target, target.shape[0], target.shape[1], np.ascontiguousarray(centers, dtype=np.int64),
+                 np.ascontiguousarray(radii, dtype=np.int64), FOOTPRINTS.index(footprint), value)
+    if target is not out:
+        out[...] = target
 
 
 def cost_band(shape: tuple[int, int], centers: Centers, radii_cells: Radii,

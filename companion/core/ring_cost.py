@@ -48,5 +48,5 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
     for value, ring_discs in sorted(rings.items()):          # slowest last: it wins where rings overlap
         arr = np.array([[d.north_m, d.east_m, d.radius_m] for d in ring_discs], dtype=float)
         centers, radii = grid.disc_cells(arr, pad_cells)
-        cost[inflation.stamp(grid.shape, centers, radii, "disk")] = value
+        inflation.paint(cost, centers, radii, value)
     return cost

@@ -16,6 +16,7 @@ from companion.core.inflation import (
     footprint_mask,
     footprint_offsets,
     inflate,
+    paint,
     path_clearance,
     polyline_clearance,
     radius_to_cells,
@@ -188,6 +189,48 @@ def test_stamp_rejects_float_centres_and_mismatched_radii():
         stamp((5, 5), [(1.5, 2.0)], [1])
     with pytest.raises(InvalidInput):
         stamp((5, 5), [(1, 2), (3, 3)], [1, 2, 3])
+
+
+def masks_ored(shape, centers, radii, footprint):
+    """The definition: each centre's footprint mask ORed in, clipped at the border."""
+    rows, cols = shape
+    out = np.zeros(shape, dtype=bool)
+    for (r, c), n in zip(centers, radii):
+        for dr, dc in footprint_offsets(n, footprint):
+            if 0 <= r + dr < rows and 0 <= c + dc < cols:
+                out[r + dr, c + dc] = True
+    return out
+
+
+@settings(max_examples=150, deadline=None)
+@given(rows=st.integers(1, 25), cols=st.integers(1, 25), footprint=st.sampled_from(FOOTPRINTS),
+       seed=st.integers(0, 2**32 - 1), count=st.integers(0, 8))
+def test_stamp_and_paint_cover_exactly_the_union_of_the_footprints(rows, cols, footprint, seed, count):
+    # Given overlapping animals of many radii, some off the grid, over cells already set
+    rng = np.random.default_rng(seed)
+    centers = np.column_stack((rng.integers(-12, rows + 12, count), rng.integers(-12, cols + 12, count)))
+    radii = rng.integers(0, 12, count)
+    before = rng.random((rows, cols)) < 0.1
+    union = masks_ored((rows, cols), centers.tolist(), radii.tolist(), footprint)
+    # When stamped, the blocked cells are the old ones plus the union
+    assert (stamp((rows, cols), centers, radii, footprint, out=before.copy()) == (before | union)).all()
+    # When painted, the union takes the value and every other cell keeps its own
+    layer = rng.random((rows, cols)).astype(np.float32)
+    expected = np.where(union, np.float32(2.5), layer)
+    assert (paint(layer.copy(), centers, radii, 2.5, footprint) == expected).all()
+
+
+def test_stamp_writes_through_a_non_contiguous_out():
+    out = np.zeros((12, 24), dtype=bool)[:, ::2]
+    stamp((12, 12), [(5, 5)], [3], out=out)
+    assert out.sum() == len(footprint_offsets(3))
+
+
+def test_paint_rejects_a_layer_that_is_not_float32_and_a_nan_value():
+    with pytest.raises(InvalidInput):
+        paint(np.zeros((4, 4)), [(1, 1)], [1], 1.0)
+    with pytest.raises(InvalidInput):
+        paint(np.zeros((4, 4), dtype=np.float32), [(1, 1)], [1], math.nan)
 
 
 # --- cost band ----------------------------------------------------------------------
