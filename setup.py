@@ -6,6 +6,7 @@ setup(
         Extension(
             "companion.core._astar",
             sources=["companion/core/_astar.c"],
+            depends=["companion/core/_guide.h"],
             # -ffp-contract=off: no fused multiply-add (aarch64 contracts by
             # default), so costs match the pure-Python reference bit for bit.
             extra_compile_args=["-O3", "-ffp-contract=off"],

@@ -34,6 +34,12 @@
 #define H_OCTILE 0
 #define H_MANHATTAN 1
 #define H_ZERO 2
+#define H_GUIDED 3 /* octile, raised by the coarse guide (_guide.h) */
+
+/* cost layer kinds */
+#define COST_NONE 0
+#define COST_F64 1
+#define COST_F32 2
 
 typedef struct {
     double g;
@@ -344,9 +350,13 @@ path_bytes(Py_ssize_t end, Py_ssize_t cols)
     return out;
 }
 
+#include "_guide.h"
+
 typedef struct {
     const unsigned char *blk;
-    const double *cost; /* NULL: no cost layer */
+    const void *cost; /* NULL: no cost layer */
+    int cost_kind;    /* COST_NONE, COST_F64, COST_F32 */
+    Guide guide;      /* H_GUIDED only */
     Py_ssize_t rows, cols;
     Py_ssize_t start, goal; /* goal < 0: no goal (flood) */
     double diag;
@@ -356,34 +366,55 @@ typedef struct {
     long long expanded;
 } Search;
 
-#define RELAX(NB, STEP, NR, NC)                                                  \
-    do {                                                                         \
-        Py_ssize_t nb_ = (NB);                                                   \
-        Node *m_ = &nodes[nb_];                                                  \
-        double ng_ = g + (has_cost ? (STEP) * (1.0 + cost[nb_]) : (STEP));       \
-        const int open_ = m_->stamp == gen;                                      \
-        if (open_) {                                                             \
-            if (!(ng_ < m_->g))                                                  \
-                break;                                                           \
-        }                                                                        \
-        else if (m_->stamp == gen + 1)                                           \
-            break;                                                               \
-        m_->stamp = gen;                                                         \
-        m_->g = ng_;                                                             \
-        parent[nb_] = (int32_t)idx;                                              \
-        if (heap_push_cell(ng_ + heuristic(hkind, (NR), (NC), gr, gc, dm1), ng_, \
-                           (uint32_t)nb_, open_) < 0)                            \
-            return -2;                                                           \
+static inline double
+cell_cost(const void *cost, int kind, Py_ssize_t i)
+{
+    return kind == COST_F32 ? (double)((const float *)cost)[i] : ((const double *)cost)[i];
+}
+
+/* h of a cell: the kind's formula, with the guide on top for H_GUIDED */
+static inline double
+cell_h(int kind, const Guide *G, Py_ssize_t r, Py_ssize_t c, Py_ssize_t gr, Py_ssize_t gc, double dm1)
+{
+    if (kind == H_GUIDED) {
+        double h = heuristic(H_OCTILE, r, c, gr, gc, dm1);
+        return G->active ? guide_h(G, r, c, h) : h;
+    }
+    return heuristic(kind, r, c, gr, gc, dm1);
+}
+
+/* A cell the guide cannot connect to the goal (h = inf) is never opened. */
+#define RELAX(NB, STEP, NR, NC)                                                       \
+    do {                                                                              \
+        Py_ssize_t nb_ = (NB);                                                        \
+        Node *m_ = &nodes[nb_];                                                       \
+        double ng_ = g + (ckind ? (STEP) * (1.0 + cell_cost(cost, ckind, nb_)) : (STEP)); \
+        const int open_ = m_->stamp == gen;                                           \
+        if (open_) {                                                                  \
+            if (!(ng_ < m_->g))                                                       \
+                break;                                                                \
+        }                                                                             \
+        else if (m_->stamp == gen + 1)                                                \
+            break;                                                                    \
+        const double h_ = cell_h(hkind, G, (NR), (NC), gr, gc, dm1);                  \
+        if (hkind == H_GUIDED && !(h_ < INFINITY))                                    \
+            break;                                                                    \
+        m_->stamp = gen;                                                              \
+        m_->g = ng_;                                                                  \
+        parent[nb_] = (int32_t)idx;                                                   \
+        if (heap_push_cell(ng_ + h_, ng_, (uint32_t)nb_, open_) < 0)                  \
+            return -2;                                                                \
     } while (0)
 
 /* Returns the goal index when reached, -1 when the open list runs dry, -2 on
  * memory error. With goal < 0 it floods the start's component and records in
  * s->best the cell nearest to (tr, tc) (ties: lower g, then lower index). */
 static inline __attribute__((always_inline)) Py_ssize_t
-run(Search *s, const int hkind, const int has_cost, const int flood)
+run(Search *s, const int hkind, const int ckind, const int flood)
 {
     const unsigned char *blk = s->blk;
-    const double *cost = s->cost;
+    const void *cost = s->cost;
+    const Guide *G = &s->guide;
     const Py_ssize_t rows = s->rows, cols = s->cols, goal = s->goal;
     const Py_ssize_t gr = flood ? 0 : goal / cols, gc = flood ? 0 : goal % cols;
     const double diag = s->diag, dm1 = s->diag - 1.0;
@@ -399,11 +430,15 @@ run(Search *s, const int hkind, const int has_cost, const int flood)
 
     heap_len = 0;
     front_len = 0;
+    const double h0 = cell_h(hkind, G, start / cols, start % cols, gr, gc, dm1);
+    if (!(h0 < INFINITY)) { /* the guide proves the goal out of reach */
+        s->expanded = 0;
+        return -1;
+    }
     nodes[start].stamp = gen;
     nodes[start].g = 0.0;
     parent[start] = -1;
-    if (heap_push_cell(heuristic(hkind, start / cols, start % cols, gr, gc, dm1), 0.0,
-                       (uint32_t)start, 0) < 0)
+    if (heap_push_cell(h0, 0.0, (uint32_t)start, 0) < 0)
         return -2;
 
     while (heap_len > 0 || front_len > 0) {
@@ -453,20 +488,40 @@ run(Search *s, const int hkind, const int has_cost, const int flood)
     return -1;
 }
 
+#define RUN_COSTS(H, FLOOD)                                                                \
+    (s->cost_kind == COST_F32   ? run(s, (H), COST_F32, (FLOOD))                            \
+     : s->cost_kind == COST_F64 ? run(s, (H), COST_F64, (FLOOD))                            \
+                                : run(s, (H), COST_NONE, (FLOOD)))
+
 static Py_ssize_t
 dispatch(Search *s, int hkind, int flood)
 {
-    int has_cost = s->cost != NULL;
     if (flood)
-        return has_cost ? run(s, H_ZERO, 1, 1) : run(s, H_ZERO, 0, 1);
+        return RUN_COSTS(H_ZERO, 1);
     switch (hkind) {
     case H_OCTILE:
-        return has_cost ? run(s, H_OCTILE, 1, 0) : run(s, H_OCTILE, 0, 0);
+        return RUN_COSTS(H_OCTILE, 0);
     case H_MANHATTAN:
-        return has_cost ? run(s, H_MANHATTAN, 1, 0) : run(s, H_MANHATTAN, 0, 0);
+        return RUN_COSTS(H_MANHATTAN, 0);
+    case H_GUIDED:
+        return RUN_COSTS(H_GUIDED, 0);
     default:
-        return has_cost ? run(s, H_ZERO, 1, 0) : run(s, H_ZERO, 0, 0);
+        return RUN_COSTS(H_ZERO, 0);
     }
+}
+
+/* The cost buffer's element kind from its format ("d" or "f", native order). */
+static int
+cost_kind_of(const Py_buffer *view)
+{
+    const char *fmt = view->format ? view->format : "B";
+    if (*fmt == '@' || *fmt == '=' || *fmt == '<')
+        fmt++;
+    if (fmt[0] == 'd' && fmt[1] == '\0' && view->itemsize == 8)
+        return COST_F64;
+    if (fmt[0] == 'f' && fmt[1] == '\0' && view->itemsize == 4)
+        return COST_F32;
+    return COST_NONE;
 }
 
 /* Borrow the grid buffers; returns 0 on success (views must then be released). */
@@ -487,18 +542,23 @@ get_buffers(PyObject *blocked, PyObject *cost, Py_ssize_t rows, Py_ssize_t cols,
     }
     s->blk = (const unsigned char *)bview->buf;
     s->cost = NULL;
+    s->cost_kind = COST_NONE;
+    s->guide.active = 0;
     if (cost != Py_None) {
-        if (PyObject_GetBuffer(cost, cview, PyBUF_SIMPLE) < 0) {
+        if (PyObject_GetBuffer(cost, cview, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
             PyBuffer_Release(bview);
             return -1;
         }
-        if (cview->len != rows * cols * (Py_ssize_t)sizeof(double)) {
+        int kind = cost_kind_of(cview);
+        if (kind == COST_NONE || cview->len != rows * cols * cview->itemsize) {
             PyBuffer_Release(cview);
             PyBuffer_Release(bview);
-            PyErr_SetString(PyExc_ValueError, "cost buffer must be float64 of the grid's shape");
+            PyErr_SetString(PyExc_ValueError,
+                            "cost buffer must be float64 or float32 of the grid's shape");
             return -1;
         }
-        s->cost = (const double *)cview->buf;
+        s->cost = cview->buf;
+        s->cost_kind = kind;
     }
     s->rows = rows;
     s->cols = cols;
@@ -524,9 +584,11 @@ check_cell(Py_ssize_t i, Py_ssize_t n, const char *what)
 }
 
 PyDoc_STRVAR(astar_doc,
-"astar(blocked, cost, rows, cols, start, goal, diag, heuristic)\n"
+"astar(blocked, cost, rows, cols, start, goal, diag, heuristic, guide_shift=3)\n"
 "-> (path_bytes or None, cost, expanded)\n\n"
-"A* from flat index start to goal; heuristic 0 octile, 1 Manhattan, 2 none.\n"
+"A* from flat index start to goal; heuristic 0 octile, 1 Manhattan, 2 none,\n"
+"3 octile raised by the coarse guide on 2^guide_shift-cell blocks (_guide.h).\n"
+"cost: None, or a C-contiguous float64 or float32 array of the grid's shape.\n"
 "path_bytes holds int64 (row, col) pairs, start to goal; None when unreachable.\n"
 "Inputs are trusted: companion.core.search validates them.");
 
@@ -536,10 +598,14 @@ py_astar(PyObject *self, PyObject *args)
     PyObject *blocked, *cost;
     Py_ssize_t rows, cols, start, goal;
     double diag;
-    int hkind;
-    if (!PyArg_ParseTuple(args, "OOnnnndi", &blocked, &cost, &rows, &cols, &start, &goal,
-                          &diag, &hkind))
+    int hkind, shift = 3;
+    if (!PyArg_ParseTuple(args, "OOnnnndi|i", &blocked, &cost, &rows, &cols, &start, &goal,
+                          &diag, &hkind, &shift))
         return NULL;
+    if (shift < 1 || shift > 12) {
+        PyErr_SetString(PyExc_ValueError, "guide_shift must be 1..12");
+        return NULL;
+    }
     Py_buffer bview, cview;
     Search s;
     if (get_buffers(blocked, cost, rows, cols, &bview, &cview, &s) < 0)
@@ -552,6 +618,12 @@ py_astar(PyObject *self, PyObject *args)
     s.goal = goal;
     s.diag = diag;
     s.expanded = 0;
+    if (hkind == H_GUIDED &&
+        guide_build(&s.guide, s.blk, s.cost, s.cost_kind, rows, cols, goal / cols, goal % cols, diag,
+                    shift) < 0) {
+        release_buffers(&s, &bview, &cview);
+        return NULL;
+    }
     Py_ssize_t end = dispatch(&s, hkind, 0);
     release_buffers(&s, &bview, &cview);
     if (end == -2)
@@ -628,7 +700,8 @@ py_escape(PyObject *self, PyObject *args)
         return NULL;
     }
     const unsigned char *blk = s.blk;
-    const double *cst = s.cost;
+    const void *cst = s.cost;
+    const int ckind = s.cost_kind;
     Node *nodes = ws_nodes;
     long long expanded = 0;
     Py_ssize_t found = -1;
@@ -658,7 +731,7 @@ py_escape(PyObject *self, PyObject *args)
                 Py_ssize_t nb = nr * cols + nc;
                 Node *m = &nodes[nb];
                 double step = (dr != 0 && dc != 0) ? diag : 1.0;
-                double ng = eg + (cst ? step * (1.0 + cst[nb]) : step);
+                double ng = eg + (ckind ? step * (1.0 + cell_cost(cst, ckind, nb)) : step);
                 const int open = m->stamp == gen;
                 if (m->stamp == gen + 1 || (open && !(ng < m->g)))
                     continue;
@@ -824,6 +897,9 @@ py_release(PyObject *self, PyObject *unused)
     ws_gen = 0;
     free(heap_base);
     heap_base = NULL;
+    free(guide_mem);
+    guide_mem = NULL;
+    guide_cap = 0;
     heap = NULL;
     heap_cap = 0;
     heap_len = 0;

@@ -5,8 +5,10 @@ trusted: companion.core.search and companion.core.smoothing validate them."""
 import numpy as np
 
 def astar(blocked: np.ndarray, cost: np.ndarray | None, rows: int, cols: int, start: int, goal: int,
-          diag: float, heuristic: int) -> tuple[bytes | None, float, int]:
-    """(path bytes or None when unreachable, path cost, cells expanded)."""
+          diag: float, heuristic: int, guide_shift: int = 3) -> tuple[bytes | None, float, int]:
+    """(path bytes or None when unreachable, path cost, cells expanded). cost:
+    float64 or float32; heuristic 3: octile raised by the guide on
+    2**guide_shift-cell squares."""
 
 def nearest(blocked: np.ndarray, cost: np.ndarray | None, rows: int, cols: int, start: int, target: int,
             diag: float) -> tuple[int, int]:

@@ -160,8 +160,9 @@ class Planner:
         goal_ne, clipped = _clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
         unreachable = False
+        guided = cfg.mode == "octile"      # the guide's lower bound (companion.core.search) spares the flood
         try:
-            path = astar(blocked, start, goal_cell, mode=cfg.mode, cost=cost, escape=True)
+            path = astar(blocked, start, goal_cell, mode=cfg.mode, cost=cost, escape=True, guided=guided)
         except NoPath:
             if not blocked[start]:
                 raise                      # a free drone with no route holds (companion.core.safety)
@@ -169,7 +170,7 @@ class Planner:
             # then wait at the reachable point nearest the goal.
             walled = blocked.copy()
             walled[goal_cell] = True
-            path = astar(walled, start, goal_cell, mode=cfg.mode, cost=cost, escape=True)
+            path = astar(walled, start, goal_cell, mode=cfg.mode, cost=cost, escape=True, guided=guided)
             unreachable = True
         t3 = tick() if tick else 0.0
 

@@ -20,12 +20,55 @@ Model
   c costs ``step_length * (1 + cost[c])``. Since every move costs at least its
   length, the octile heuristic stays admissible. Use it for a Nav2-style decay
   band around the hard keep-out.
+* ``guided=True`` (octile mode only; the planner's choice): the octile
+  heuristic raised by a coarse guide that knows walls and the cost layer, so
+  the search no longer floods a pocket the goal lies behind, or a cost layer
+  the straight line ignores (see "The guide" below). Still consistent, so
+  ``Path.cost`` is still the optimal cost; among equally cheap paths it may
+  pick another one than the plain octile search, by the same tie-breaking
+  rule with its own h.
 
 Tie-breaking (deterministic): the open list is ordered by f = g + h, then
 larger g (prefer the cell further along; g compared after rounding to
 float32), then lower row-major index ``row * cols + col``. That is a total
 order, so the result is independent of implementation details;
 tests/reference_search.py reproduces it exactly.
+
+The guide
+---------
+A Dijkstra on a lattice of squares B = 2**GUIDE_SHIFT = 8 cells a side
+gives a function I with a bound on its slope, and h = max(octile,
+kappa * (I(cell) - I(goal))), kappa = 1 - 2**-30. Consistency is all A*
+needs (h(goal) = 0 then makes it admissible), and it holds when, for every
+move x -> y, h(x) - h(y) <= length * (1 + cost[y]):
+
+* blocks of B x B cells get m = min over their free cells of 1 + cost (inf
+  when all blocked); lattice node (i, j) sits at cell coordinates
+  (i B - B/2 - 1/2, j B - B/2 - 1/2), and the square between four nodes
+  gets W = the min of m over the 2 x 2 blocks it overlaps. A move whose
+  segment touches the square ends in a cell of those blocks, so it costs
+  at least W per unit of length;
+* I is linear on the 4 triangles that the square's centre cuts it into, and
+  its gradient there lies in the octile dual ball of radius W
+  (|gx| <= W, |gy| <= W, |gx| + |gy| <= sqrt(2) W): a straight move then
+  changes I by at most W, a diagonal one by at most sqrt(2) W, each at most
+  the move's cost. The corner values come from a Dijkstra on the lattice
+  from the goal's square (axis edges B W, diagonals sqrt(2) B W, W the
+  cheaper square beside the edge; no edge through squares without free
+  cells), so they are Lipschitz along every edge; each square's centre value
+  is then the largest that keeps all four triangles' gradients in the ball.
+  One exists whenever the corners are Lipschitz along the square's edges
+  and diagonals (the four intervals it must lie in meet pairwise;
+  tests/core/test_search.py samples it); the kernel checks, and falls back
+  to the plain octile heuristic should rounding ever say otherwise. kappa
+  leaves room for rounding;
+* the lattice connects every square a free path to the goal passes through:
+  a cell in a square it cannot reach cannot reach the goal, gets h = inf and
+  is never opened (a start there is NoPath at once).
+
+The guide costs a pass over the grid and a Dijkstra on (cells / 64) nodes;
+tests/reference_search.py builds it in plain Python and checks the kernel's
+paths against it, tie-breaks included.
 
 Awkward cases (``escape=True``, the default)
 --------------------------------------------
@@ -63,6 +106,8 @@ __all__ = ["Path", "astar", "MODES", "validate_grid", "validate_cell"]
 _MAX_CELLS = 2**31 - 1
 _H_OCTILE = 0
 _H_MANHATTAN = 1
+_H_GUIDED = 3
+GUIDE_SHIFT = 3          # the guide's squares are 2**3 = 8 cells a side
 
 # mode -> (diagonal step length, kernel heuristic)
 MODES: dict[str, tuple[float, int]] = {
@@ -132,31 +177,38 @@ def validate_grid(blocked: object) -> np.ndarray:
 
 
 def _check_cost(cost: object, shape: tuple[int, int]) -> np.ndarray:
+    """The layer as the kernel reads it: float32 as it is (each value is the same
+    double either way), anything else real as float64; finite and >= 0."""
     if not isinstance(cost, np.ndarray):
         raise InvalidInput("cost", type(cost).__name__, "must be a numpy float array or None")
     if cost.shape != shape:
         raise InvalidInput("cost", f"array of shape {cost.shape}", f"must have the grid's shape {shape}")
     if cost.dtype.kind not in "iuf":
         raise InvalidInput("cost", f"array of dtype {cost.dtype}", "must be a real-valued array")
-    cost = np.ascontiguousarray(cost, dtype=np.float64)
-    ok = np.isfinite(cost)
-    ok &= cost >= 0.0
-    if not ok.all():
+    layer: np.ndarray = np.ascontiguousarray(cost, dtype=np.float32 if cost.dtype == np.float32 else np.float64)
+    # min and max see NaN (every comparison with it is False) and +-inf: two reductions, no mask
+    if not (float(layer.min()) >= 0.0 and float(layer.max()) < math.inf):
+        ok = np.isfinite(layer) & (layer >= 0.0)
         r, c = np.unravel_index(int(np.argmin(ok)), shape)
-        raise InvalidInput("cost", f"cost[{r}, {c}] = {cost[r, c]}", "every cell must be finite and >= 0")
-    return cost
+        raise InvalidInput("cost", f"cost[{r}, {c}] = {layer[r, c]}", "every cell must be finite and >= 0")
+    return layer
 
 
 def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
-          mode: str = "octile", cost: np.ndarray | None = None, escape: bool = True) -> Path:
+          mode: str = "octile", cost: np.ndarray | None = None, escape: bool = True,
+          guided: bool = False) -> Path:
     """Plan from ``start`` to ``goal`` (both (row, col)) on ``blocked``; see the
-    module docstring for the model, tie-breaking and the awkward cases."""
+    module docstring for the model, tie-breaking, the guide and the awkward cases."""
     blocked = validate_grid(blocked)
     rows, cols = blocked.shape
     try:
         diag, heuristic = MODES[mode]
     except (KeyError, TypeError):
         raise InvalidInput("mode", mode, f"must be one of {sorted(MODES)}") from None
+    if guided:
+        if heuristic != _H_OCTILE:
+            raise InvalidInput("guided", guided, f"needs mode 'octile', not {mode!r}")
+        heuristic = _H_GUIDED
     s = validate_cell("start", start, rows, cols)
     g = validate_cell("goal", goal, rows, cols)
     if cost is not None:
@@ -186,7 +238,7 @@ def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
         substituted = True
 
     data, length, n = _astar.astar(blocked, cost, rows, cols, s[0] * cols + s[1],
-                                   g[0] * cols + g[1], diag, heuristic)
+                                   g[0] * cols + g[1], diag, heuristic, GUIDE_SHIFT)
     expanded += n
     if data is None:
         raise NoPath(s, g, expanded)  # s: the escaped start when the start was blocked

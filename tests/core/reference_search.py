@@ -6,7 +6,9 @@ neighbours are free, a move into cell c costs length * (1 + cost[c]).
 The A* orders its open list by (f, -float32(g), row-major index) with heapq,
 skips an entry whose key no longer matches its cell's current g, and never
 reopens a closed cell: the tie-breaking rule companion.core.search documents, so
-both return the same path, not just the same length.
+both return the same path, not just the same length. `Guide` is the search's
+guided heuristic (companion.core.search, "The guide"), built step by step with
+the kernel's floating-point operations in the kernel's order.
 """
 
 from __future__ import annotations
@@ -50,14 +52,138 @@ def f32(x):
     return struct.unpack("f", struct.pack("f", x))[0]
 
 
-def heuristic(kind, r, c, goal, diag):
+def heuristic(kind, r, c, goal, diag, guide=None):
     dr, dc = abs(r - goal[0]), abs(c - goal[1])
     if kind == "manhattan":
         return float(dr + dc)
     if kind == "zero":
         return 0.0
     mx, mn = max(dr, dc), min(dr, dc)
-    return mx + (diag - 1.0) * mn
+    octile = mx + (diag - 1.0) * mn
+    if kind == "guided" and guide.active:
+        return guide.h(r, c, octile)
+    return octile
+
+
+KAPPA = 1.0 - 2.0 ** -30
+TOLERANCE = 1e-10
+INF = math.inf
+
+
+def octile_of(dr, dc, dm1):
+    return dr + dm1 * dc if dr > dc else dc + dm1 * dr
+
+
+def centre_interval(a, b, c, d, bw, diag=SQRT2):
+    """The centre values that keep the gradient of each of the square's four
+    triangles (corners a = (0, 0), b = (1, 0), c = (0, 1), d = (1, 1), side
+    bw / W) inside the octile dual ball of radius W: (lo, hi), empty if lo > hi."""
+    lo, hi = -INF, INF
+    for p0, p1 in ((a, c), (a, b), (b, d), (c, d)):
+        mid = 0.5 * (p0 + p1)
+        rad = 0.5 * bw * min(diag - abs(p1 - p0) / bw, 1.0)
+        lo, hi = max(lo, mid - rad), min(hi, mid + rad)
+    return lo, hi
+
+
+class Guide:
+    """The coarse guide for a search to `goal`: see companion.core.search."""
+
+    def __init__(self, blocked, cost, goal, diag=SQRT2, shift=3):
+        rows, cols = len(blocked), len(blocked[0])
+        self.B = B = 1 << shift
+        half = B // 2
+        nbr, nbc = (rows + B - 1) // B, (cols + B - 1) // B
+        self.nqr, self.nqc = nqr, nqc = (rows - 1 + half) // B + 1, (cols - 1 + half) // B + 1
+        nnr, nnc = nqr + 1, nqc + 1
+        # blocks: 1 + the cheapest free cell
+        low = [[INF] * nbc for _ in range(nbr)]
+        for r in range(rows):
+            for c in range(cols):
+                if not blocked[r][c]:
+                    v = 0.0 if cost is None else float(cost[r][c])
+                    low[r // B][c // B] = min(low[r // B][c // B], v)
+        m = [[1.0 + v for v in row] for row in low]
+        # squares: the cheapest of the 2 x 2 blocks they overlap
+        W = [[min((m[i][j] for i in (q - 1, q) for j in (p - 1, p) if 0 <= i < nbr and 0 <= j < nbc),
+                  default=INF) for p in range(nqc)] for q in range(nqr)]
+
+        def w_sq(q, p):
+            return W[q][p] if 0 <= q < nqr and 0 <= p < nqc else INF
+
+        # the lattice Dijkstra from the goal square's corners
+        dm1 = diag - 1.0
+        qg, pg = (goal[0] + half) // B, (goal[1] + half) // B
+        wg = W[qg][pg]
+        D = {}
+        heap = []
+        for i in (qg, qg + 1):
+            for j in (pg, pg + 1):
+                yr, yc = float(i * B - half) - 0.5, float(j * B - half) - 0.5
+                D[i, j] = wg * octile_of(abs(yr - goal[0]), abs(yc - goal[1]), dm1)
+                heapq.heappush(heap, (D[i, j], (i, j)))
+        done = set()
+        while heap:
+            d, (i, j) = heapq.heappop(heap)
+            if (i, j) in done or d > D[i, j]:
+                continue
+            done.add((i, j))
+            for di, dj in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+                ni, nj = i + di, j + dj
+                if not (0 <= ni < nnr and 0 <= nj < nnc) or (ni, nj) in done:
+                    continue
+                if di == 0:
+                    w = float(B) * min(w_sq(i - 1, min(j, nj)), w_sq(i, min(j, nj)))
+                elif dj == 0:
+                    w = float(B) * min(w_sq(min(i, ni), j - 1), w_sq(min(i, ni), j))
+                else:
+                    w = diag * (float(B) * w_sq(min(i, ni), min(j, nj)))
+                if w == INF:
+                    continue
+                nd = d + w
+                if nd < D.get((ni, nj), INF):
+                    D[ni, nj] = nd
+                    heapq.heappush(heap, (nd, (ni, nj)))
+        # the squares: corners and the largest centre that keeps every triangle's slope
+        self.squares = {}
+        self.active = True
+        for q in range(nqr):
+            for p in range(nqc):
+                a, b = D.get((q, p), INF), D.get((q + 1, p), INF)
+                c, d = D.get((q, p + 1), INF), D.get((q + 1, p + 1), INF)
+                if INF in (W[q][p], a, b, c, d):
+                    continue          # no free cell, or cut off from the goal: h = inf
+                bw = float(B) * W[q][p]
+                lo, hi = centre_interval(a, b, c, d, bw, diag)
+                if lo > hi:
+                    if lo - hi > TOLERANCE * bw:
+                        self.active = False
+                        return
+                    hi = 0.5 * (lo + hi)
+                self.squares[q, p] = (a, b, c, d, hi)
+        self.i_goal = self.potential(*goal)
+
+    def potential(self, r, c):
+        """I at the centre of cell (r, c): linear on the square's 4 triangles."""
+        B, half = self.B, self.B // 2
+        square = self.squares.get(((r + half) // B, (c + half) // B))
+        if square is None:
+            return INF
+        a, b, cc, d, m = square
+        inv = 1.0 / B
+        fu = float((r + half) & (B - 1)) * inv + 0.5 * inv
+        fv = float((c + half) & (B - 1)) * inv + 0.5 * inv
+        if fu <= fv and fu <= 1.0 - fv:
+            return a + fv * (cc - a) + fu * (2.0 * m - a - cc)
+        if fv <= fu and fv <= 1.0 - fu:
+            return a + fu * (b - a) + fv * (2.0 * m - a - b)
+        if fu >= fv:
+            return b + fv * (d - b) + (1.0 - fu) * (2.0 * m - b - d)
+        return cc + fu * (d - cc) + (1.0 - fv) * (2.0 * m - cc - d)
+
+    def h(self, r, c, octile):
+        v = KAPPA * (self.potential(r, c) - self.i_goal)
+        return v if v > octile else octile
 
 
 def dijkstra(blocked, start, diag=SQRT2, cost=None, through_blocked=False):
@@ -85,16 +211,27 @@ class Result:
     expanded: int
 
 
-def astar(blocked, start, goal, diag=SQRT2, kind="octile", cost=None):
-    """The paper's A* with our tie-breaking; None when the goal is unreachable."""
+def astar(blocked, start, goal, diag=SQRT2, kind="octile", cost=None, shift=3):
+    """The paper's A* with our tie-breaking; None when the goal is unreachable.
+    kind "guided": the octile heuristic raised by Guide (2**shift-cell squares);
+    a cell whose h is inf is never opened."""
     cols = len(blocked[0])
     g = {start: 0.0}
     parent = {start: None}
     closed = set()
+    guide = Guide(blocked, cost, goal, diag, shift) if kind == "guided" else None
+    h = {}
+
+    def h_of(cell):
+        if cell not in h:
+            h[cell] = heuristic(kind, *cell, goal, diag, guide)
+        return h[cell]
 
     def key(cell):
-        return (g[cell] + heuristic(kind, *cell, goal, diag), -f32(g[cell]), cell[0] * cols + cell[1])
+        return (g[cell] + h_of(cell), -f32(g[cell]), cell[0] * cols + cell[1])
 
+    if h_of(start) == INF:
+        return None
     heap = [key(start) + (start,)]
     expanded = 0
     while heap:
@@ -115,6 +252,8 @@ def astar(blocked, start, goal, diag=SQRT2, kind="octile", cost=None):
                 continue
             ng = g[cell] + step_cost(length, cost, nr, nc)
             if ng < g.get(nxt, math.inf):
+                if h_of(nxt) == INF:
+                    continue      # the guide: it cannot reach the goal
                 g[nxt] = ng
                 parent[nxt] = cell
                 heapq.heappush(heap, key(nxt) + (nxt,))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from pathlib import Path as FsPath
 
@@ -10,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from companion.core import search
 from companion.core.errors import GoalBlocked, InvalidInput, NoPath, StartBlocked
 from companion.core.search import astar
 from tests.core import reference_search as ref
@@ -564,3 +566,198 @@ def test_larger_random_maps_match_the_reference_astar(case):
     # Then it finds the same cells at the same cost, expanding the same nodes
     assert (got.cost, got.expanded) == (want.cost, want.expanded)
     assert [tuple(c) for c in got.cells.tolist()] == want.cells
+
+
+# --- the guide (guided=True) ----------------------------------------------------------
+
+@contextlib.contextmanager
+def guide_shift(shift):
+    """Squares of 2**shift cells: small maps need small squares to give the guide a say."""
+    saved = search.GUIDE_SHIFT
+    search.GUIDE_SHIFT = shift
+    try:
+        yield
+    finally:
+        search.GUIDE_SHIFT = saved
+
+
+@st.composite
+def walled_maps(draw, max_side=40):
+    """Maps the guide has something to say about: thick walls, caution-ring-like
+    discs of one cost each, a sprinkle of single blocked cells."""
+    rows = draw(st.integers(4, max_side))
+    cols = draw(st.integers(4, max_side))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    blocked = np.zeros((rows, cols), dtype=bool)
+    for _ in range(rng.integers(1, 5)):
+        r0, c0 = rng.integers(0, rows), rng.integers(0, cols)
+        blocked[r0:r0 + rng.integers(2, 15), c0:c0 + rng.integers(2, 15)] = True
+    blocked |= rng.random((rows, cols)) < draw(st.sampled_from([0.0, 0.05]))
+    start = (int(rng.integers(rows)), int(rng.integers(cols)))
+    goal = (int(rng.integers(rows)), int(rng.integers(cols)))
+    blocked[start] = blocked[goal] = False
+    layer = draw(st.sampled_from([None, np.float64, np.float32]))
+    cost = None
+    if layer is not None:
+        rr, cc = np.indices((rows, cols))
+        cost = np.zeros((rows, cols), dtype=layer)
+        for _ in range(rng.integers(1, 4)):
+            r0, c0, radius = rng.integers(0, rows), rng.integers(0, cols), rng.integers(2, 12)
+            cost[(rr - r0) ** 2 + (cc - c0) ** 2 <= radius * radius] = rng.choice([0.5, 2.5714285, 6.0])
+    return blocked, start, goal, cost
+
+
+def legal_moves(blocked, r, c):
+    """(row, col, length) of every legal move out of free cell (r, c)."""
+    return ref.moves(blocked.tolist(), r, c, math.sqrt(2))
+
+
+@settings(max_examples=150, deadline=None)
+@given(walled_maps(), st.sampled_from([1, 2, 3]))
+def test_guided_paths_are_optimal_and_exactly_the_reference_guided_astar(case, shift):
+    # Given a map with walls and cost discs, the reference guided A* and Dijkstra on it
+    blocked, start, goal, cost = case
+    want = ref.astar(blocked.tolist(), start, goal, kind="guided", cost=cost, shift=shift)
+    best = ref.dijkstra(blocked.tolist(), start, cost=cost).get(goal)
+
+    with guide_shift(shift):
+        # When there is no path, the guided A* says so
+        if best is None:
+            assert want is None
+            with pytest.raises(NoPath):
+                astar(blocked, start, goal, cost=cost, guided=True)
+            return
+
+        # When there is one, it finds the reference's cells, expanding the same nodes, at the optimal cost
+        got = astar(blocked, start, goal, cost=cost, guided=True)
+    assert [tuple(c) for c in got.cells.tolist()] == want.cells
+    assert (got.cost, got.expanded) == (want.cost, want.expanded)
+    assert got.cost == pytest.approx(best, rel=1e-12)
+    assert_legal(blocked, got.cells)
+
+
+@settings(max_examples=60, deadline=None)
+@given(walled_maps(max_side=32), st.sampled_from([1, 2, 3]))
+def test_the_guide_is_consistent_on_every_legal_move_and_zero_at_the_goal(case, shift):
+    # Given the guide of a map with walls and cost discs
+    blocked, _, goal, cost = case
+    guide = ref.Guide(blocked.tolist(), cost, goal, shift=shift)
+    reach = ref.dijkstra(blocked.tolist(), goal, cost=cost)   # moves are reversible: who can reach the goal
+
+    def h(r, c):
+        return ref.heuristic("guided", r, c, goal, math.sqrt(2), guide)
+
+    # Then h(goal) is 0, and no legal move lowers h by more than the move costs (so A* stays optimal),
+    # but by the rounding the plain octile heuristic has too (a few ulps)
+    assert guide.active and h(*goal) == 0.0
+    rows, cols = blocked.shape
+    for r in range(rows):
+        for c in range(cols):
+            if blocked[r, c]:
+                continue
+            if h(r, c) == math.inf:   # a cell the guide cuts off really cannot reach the goal
+                assert (r, c) not in reach
+                continue
+            for nr, nc, length in legal_moves(blocked, r, c):
+                step = ref.step_cost(length, cost, nr, nc)
+                assert h(r, c) - h(nr, nc) <= step + 1e-12 * h(r, c), ((r, c), (nr, nc))
+
+
+def test_a_square_centre_exists_for_every_set_of_lipschitz_corners():
+    # Given 20000 random corner values that change by at most B W along a side and sqrt(2) B W
+    # along a diagonal, some at the extremes
+    rng = np.random.default_rng(11)
+    worst = -math.inf
+    for k in range(20000):
+        b, c = rng.uniform(-1, 1, 2)
+        if abs(b - c) > math.sqrt(2):
+            continue
+        lo_d, hi_d = max(b - 1, c - 1, -math.sqrt(2)), min(b + 1, c + 1, math.sqrt(2))
+        if lo_d > hi_d:
+            continue
+        d = (lo_d, hi_d)[k % 2] if k % 3 == 0 else rng.uniform(lo_d, hi_d)
+
+        # When the centre's interval is computed
+        lo, hi = ref.centre_interval(0.0, b, c, d, 1.0)
+
+        # Then it is never empty but by rounding
+        worst = max(worst, lo - hi)
+    assert worst <= 1e-12
+
+
+def test_the_guided_search_floods_less_than_half_the_pocket_the_goal_lies_behind():
+    # Given a drone at the mouth of a walled pocket, and its goal just behind the pocket's back wall
+    # (walls 24 cells thick: the guide sees walls that fill whole 2 x 2 blocks of its squares)
+    blocked = np.zeros((200, 200), dtype=bool)
+    blocked[20:180, 40:64] = True      # back wall
+    blocked[20:44, 64:190] = True      # side walls
+    blocked[156:180, 64:190] = True
+    start, goal = (100, 180), (100, 20)
+
+    # When planned with the plain and the guided heuristic
+    plain = astar(blocked, start, goal)
+    guided = astar(blocked, start, goal, guided=True)
+
+    # Then both are optimal, and the guided one expands a fraction of the cells
+    assert guided.cost == pytest.approx(plain.cost, rel=1e-12)
+    assert guided.expanded < 0.5 * plain.expanded
+
+
+def test_the_guided_search_knows_a_caution_ring_costs_more_than_its_width():
+    # Given a ring of slow flight (2.57 extra per metre) around a keep-out between start and goal
+    rr, cc = np.indices((200, 200))
+    d2 = (rr - 100) ** 2 + (cc - 100) ** 2
+    blocked = d2 <= 30 ** 2
+    cost = np.where(d2 <= 80 ** 2, 2.5714285, 0.0).astype(np.float32)
+    start, goal = (100, 5), (100, 195)
+
+    # When planned with the plain and the guided heuristic
+    plain = astar(blocked, start, goal, cost=cost)
+    guided = astar(blocked, start, goal, cost=cost, guided=True)
+
+    # Then both are optimal under the layer, and the guided one expands fewer cells
+    assert guided.cost == pytest.approx(plain.cost, rel=1e-12)
+    assert guided.expanded < 0.7 * plain.expanded
+
+
+def test_a_start_the_guide_cuts_off_from_the_goal_is_no_path_without_a_search():
+    # Given a start walled in by a wall 32 cells thick, four of the guide's squares
+    blocked = np.zeros((80, 80), dtype=bool)
+    blocked[4:76, 4:76] = True
+    blocked[36:44, 36:44] = False
+    # When it plans to a goal outside, guided
+    with pytest.raises(NoPath) as err:
+        astar(blocked, (40, 40), (1, 1), guided=True)
+    # Then there is no path, found before a single cell is expanded
+    assert err.value.expanded == 0
+
+
+def test_guided_movingai_arena_problems_solve_at_the_optimal_length():
+    # Given the 130 MovingAI arena problems
+    blocked = read_map(ARENA / "arena.map")
+    for line in (ARENA / "arena.map.scen").read_text().splitlines()[1:]:
+        f = line.split("\t")
+        sx, sy, gx, gy = map(int, f[4:8])
+        # When the guided A* solves each, Then at the benchmark's optimal length, along a legal path
+        path = astar(blocked, (sy, sx), (gy, gx), guided=True)
+        assert path.cost == pytest.approx(float(f[8]), rel=1e-6), line
+        assert_legal(blocked, path.cells)
+
+
+def test_the_guide_needs_the_octile_mode():
+    with pytest.raises(InvalidInput) as err:
+        astar(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), mode="paper", guided=True)
+    assert err.value.name == "guided"
+
+
+@pytest.mark.parametrize("guided", [False, True])
+def test_a_float32_cost_layer_plans_exactly_as_the_same_values_in_float64(guided):
+    # Given a cost layer in float32 and the same values in float64
+    rng = np.random.default_rng(5)
+    blocked = rng.random((60, 60)) < 0.2
+    blocked[0, 0] = blocked[59, 59] = False
+    layer = (rng.random((60, 60)) * 3.0).astype(np.float32)
+    # When planned on each, Then the same cells, cost and expansions
+    a = astar(blocked, (0, 0), (59, 59), cost=layer, guided=guided)
+    b = astar(blocked, (0, 0), (59, 59), cost=layer.astype(np.float64), guided=guided)
+    assert np.array_equal(a.cells, b.cells) and (a.cost, a.expanded) == (b.cost, b.expanded)

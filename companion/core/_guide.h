@@ -1,0 +1,292 @@
+/* The guided heuristic of companion.core.search (heuristic="guided"): a
+ * consistent lower bound on the cost to the goal that knows about walls and
+ * cost layers, from a Dijkstra on a coarse lattice. Included by _astar.c.
+ *
+ * Construction (B = 2^shift fine cells a side; see search.py for the proof):
+ *   - block (I, J) = fine rows [I B, I B + B), cols [J B, J B + B); its weight
+ *     m = min over its free cells of (1 + cost) (1 without a layer), inf if
+ *     all blocked;
+ *   - lattice node (i, j) sits at fine coordinates (i B - B/2 - 1/2,
+ *     j B - B/2 - 1/2); square (q, p) has corners (q, p) "a", (q+1, p) "b",
+ *     (q, p+1) "c", (q+1, p+1) "d", and holds fine cell (r, c) when
+ *     q = (r + B/2) >> shift, p = (c + B/2) >> shift;
+ *   - W(q, p) = min of m over blocks (q-1 .. q) x (p-1 .. p): every cell a
+ *     move can enter while its segment touches the square;
+ *   - D = Dijkstra on the lattice from the goal square's corners (seeded with
+ *     W(goal square) x octile distance to the goal): axis edges B W, diagonal
+ *     edges diag B W, W the smaller of the squares beside an axis edge, the
+ *     square's own for a diagonal; no edge where W is inf;
+ *   - each square is split into 4 triangles by its centre; the centre value
+ *     is the largest that keeps every triangle's gradient inside the octile
+ *     dual ball of radius W (|gx|, |gy| <= W, |gx| + |gy| <= diag W);
+ *   - I(r, c) = that piecewise-linear function at the cell centre;
+ *     h = max(octile, kappa (I(cell) - I(goal))), kappa = 1 - 2^-30 so that
+ *     rounding cannot break consistency. Cells whose square the lattice
+ *     cannot reach from the goal cannot reach it either: h = inf.
+ * tests/core/reference_search.py builds the same numbers in plain Python.
+ */
+#include <math.h>
+
+#define GUIDE_KAPPA (1.0 - 0x1p-30)
+/* a centre interval may be empty by rounding only: beyond this, fall back */
+#define GUIDE_TOLERANCE 1e-10
+
+typedef struct {
+    int active; /* 0: the plain octile heuristic */
+    int shift;
+    Py_ssize_t nqr, nqc; /* squares */
+    double *sq;          /* per square a, b, c, d, centre; a = inf: unreachable */
+    double ig;           /* I(goal) */
+} Guide;
+
+static double *guide_mem = NULL;
+static Py_ssize_t guide_cap = 0;
+
+typedef struct {
+    double d;
+    int32_t node;
+} GuideItem;
+
+static void
+guide_heap_push(GuideItem *h, Py_ssize_t *n, GuideItem x)
+{
+    Py_ssize_t i = (*n)++;
+    while (i > 0) {
+        Py_ssize_t p = (i - 1) >> 1;
+        if (!(x.d < h[p].d))
+            break;
+        h[i] = h[p];
+        i = p;
+    }
+    h[i] = x;
+}
+
+static GuideItem
+guide_heap_pop(GuideItem *h, Py_ssize_t *n)
+{
+    GuideItem top = h[0], last = h[--(*n)];
+    Py_ssize_t i = 0;
+    for (;;) {
+        Py_ssize_t c = 2 * i + 1;
+        if (c >= *n)
+            break;
+        if (c + 1 < *n && h[c + 1].d < h[c].d)
+            c++;
+        if (!(h[c].d < last.d))
+            break;
+        h[i] = h[c];
+        i = c;
+    }
+    if (*n > 0)
+        h[i] = last;
+    return top;
+}
+
+/* The unscaled potential at fine cell (r, c); inf when unreachable. */
+static inline double
+guide_eval(const Guide *G, Py_ssize_t r, Py_ssize_t c)
+{
+    const int s = G->shift;
+    const Py_ssize_t B = (Py_ssize_t)1 << s, half = B >> 1;
+    const Py_ssize_t q = (r + half) >> s, p = (c + half) >> s;
+    const double inv = 1.0 / (double)B;
+    const double fu = (double)((r + half) & (B - 1)) * inv + 0.5 * inv;
+    const double fv = (double)((c + half) & (B - 1)) * inv + 0.5 * inv;
+    const double *x = G->sq + 5 * (q * G->nqc + p);
+    const double a = x[0], b = x[1], cc = x[2], d = x[3], m = x[4];
+    if (!(a < INFINITY))
+        return INFINITY;
+    if (fu <= fv && fu <= 1.0 - fv)
+        return a + fv * (cc - a) + fu * (2.0 * m - a - cc);
+    if (fv <= fu && fv <= 1.0 - fu)
+        return a + fu * (b - a) + fv * (2.0 * m - a - b);
+    if (fu >= fv)
+        return b + fv * (d - b) + (1.0 - fu) * (2.0 * m - b - d);
+    return cc + fu * (d - cc) + (1.0 - fv) * (2.0 * m - cc - d);
+}
+
+static inline double
+guide_h(const Guide *G, Py_ssize_t r, Py_ssize_t c, double octile)
+{
+    double v = GUIDE_KAPPA * (guide_eval(G, r, c) - G->ig);
+    return v > octile ? v : octile; /* inf stays inf */
+}
+
+static inline double
+guide_octile(double dr, double dc, double dm1)
+{
+    return dr > dc ? dr + dm1 * dc : dc + dm1 * dr;
+}
+
+/* Build the guide for a search to (gr, gc); returns 0, or -1 on memory
+ * error. G->active is 0 when a square's centre interval came out empty
+ * beyond rounding (the search then runs on the plain octile heuristic). */
+static int
+guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_ssize_t rows,
+            Py_ssize_t cols, Py_ssize_t gr, Py_ssize_t gc, double diag, int shift)
+{
+    const Py_ssize_t B = (Py_ssize_t)1 << shift, half = B >> 1;
+    const Py_ssize_t nbr = (rows + B - 1) >> shift, nbc = (cols + B - 1) >> shift;
+    const Py_ssize_t nqr = ((rows - 1 + half) >> shift) + 1, nqc = ((cols - 1 + half) >> shift) + 1;
+    const Py_ssize_t nnr = nqr + 1, nnc = nqc + 1;
+    const double dB = (double)B;
+    G->active = 0;
+    G->shift = shift;
+    G->nqr = nqr;
+    G->nqc = nqc;
+    /* arena: blocks, W, D, done flags (as doubles), squares, heap */
+    const Py_ssize_t need = nbr * nbc + nqr * nqc + 2 * nnr * nnc + 5 * nqr * nqc +
+                            (8 * nnr * nnc + 8) * (Py_ssize_t)(sizeof(GuideItem) / sizeof(double) + 1);
+    if (need > guide_cap) {
+        free(guide_mem);
+        guide_mem = (double *)malloc((size_t)need * sizeof(double));
+        if (guide_mem == NULL) {
+            guide_cap = 0;
+            PyErr_NoMemory();
+            return -1;
+        }
+        guide_cap = need;
+    }
+    double *bmin = guide_mem;
+    double *W = bmin + nbr * nbc;
+    double *D = W + nqr * nqc;
+    double *done = D + nnr * nnc;
+    double *sq = done + nnr * nnc;
+    GuideItem *heap = (GuideItem *)(sq + 5 * nqr * nqc);
+    G->sq = sq;
+
+    /* block weights: min over free cells of cost, then 1 + it */
+    for (Py_ssize_t i = 0; i < nbr * nbc; i++)
+        bmin[i] = INFINITY;
+    for (Py_ssize_t r = 0; r < rows; r++) {
+        double *brow = bmin + (r >> shift) * nbc;
+        const unsigned char *b = blk + r * cols;
+        if (ckind == COST_F32) {
+            const float *cr = (const float *)cost + r * cols;
+            for (Py_ssize_t c = 0; c < cols; c++) {
+                double v = b[c] ? INFINITY : (double)cr[c];
+                double *t = &brow[c >> shift];
+                *t = v < *t ? v : *t;
+            }
+        }
+        else if (ckind == COST_F64) {
+            const double *cr = (const double *)cost + r * cols;
+            for (Py_ssize_t c = 0; c < cols; c++) {
+                double v = b[c] ? INFINITY : cr[c];
+                double *t = &brow[c >> shift];
+                *t = v < *t ? v : *t;
+            }
+        }
+        else {
+            for (Py_ssize_t c = 0; c < cols; c++)
+                if (!b[c])
+                    brow[c >> shift] = 0.0;
+        }
+    }
+    for (Py_ssize_t i = 0; i < nbr * nbc; i++)
+        bmin[i] = 1.0 + bmin[i]; /* inf stays inf */
+    for (Py_ssize_t q = 0; q < nqr; q++)
+        for (Py_ssize_t p = 0; p < nqc; p++) {
+            double w = INFINITY;
+            for (Py_ssize_t I = q - 1; I <= q; I++)
+                for (Py_ssize_t J = p - 1; J <= p; J++)
+                    if (I >= 0 && I < nbr && J >= 0 && J < nbc && bmin[I * nbc + J] < w)
+                        w = bmin[I * nbc + J];
+            W[q * nqc + p] = w;
+        }
+#define GW(q, p) ((q) >= 0 && (q) < nqr && (p) >= 0 && (p) < nqc ? W[(q) * nqc + (p)] : INFINITY)
+
+    /* lattice Dijkstra from the goal square's corners */
+    for (Py_ssize_t i = 0; i < nnr * nnc; i++) {
+        D[i] = INFINITY;
+        done[i] = 0.0;
+    }
+    const double dm1 = diag - 1.0;
+    const Py_ssize_t qg = (gr + half) >> shift, pg = (gc + half) >> shift;
+    const double wg = W[qg * nqc + pg];
+    Py_ssize_t hn = 0;
+    for (Py_ssize_t i = qg; i <= qg + 1; i++)
+        for (Py_ssize_t j = pg; j <= pg + 1; j++) {
+            double yr = (double)(i * B - half) - 0.5, yc = (double)(j * B - half) - 0.5;
+            double seed = wg * guide_octile(fabs(yr - (double)gr), fabs(yc - (double)gc), dm1);
+            D[i * nnc + j] = seed;
+            guide_heap_push(heap, &hn, (GuideItem){seed, (int32_t)(i * nnc + j)});
+        }
+    static const int di8[8] = {0, 0, 1, -1, 1, 1, -1, -1}, dj8[8] = {1, -1, 0, 0, 1, -1, 1, -1};
+    while (hn > 0) {
+        GuideItem it = guide_heap_pop(heap, &hn);
+        Py_ssize_t u = it.node;
+        if (done[u] != 0.0 || it.d > D[u])
+            continue;
+        done[u] = 1.0;
+        const Py_ssize_t i = u / nnc, j = u % nnc;
+        for (int k = 0; k < 8; k++) {
+            const Py_ssize_t ni = i + di8[k], nj = j + dj8[k];
+            if (ni < 0 || ni >= nnr || nj < 0 || nj >= nnc)
+                continue;
+            const Py_ssize_t v = ni * nnc + nj;
+            if (done[v] != 0.0)
+                continue;
+            double w;
+            if (di8[k] == 0) { /* along a lattice row: squares above and below */
+                Py_ssize_t p = j < nj ? j : nj;
+                double w1 = GW(i - 1, p), w2 = GW(i, p);
+                w = dB * (w1 < w2 ? w1 : w2);
+            }
+            else if (dj8[k] == 0) {
+                Py_ssize_t q = i < ni ? i : ni;
+                double w1 = GW(q, j - 1), w2 = GW(q, j);
+                w = dB * (w1 < w2 ? w1 : w2);
+            }
+            else {
+                w = diag * (dB * GW(i < ni ? i : ni, j < nj ? j : nj));
+            }
+            if (!(w < INFINITY))
+                continue;
+            double nd = it.d + w;
+            if (nd < D[v]) {
+                D[v] = nd;
+                guide_heap_push(heap, &hn, (GuideItem){nd, (int32_t)v});
+            }
+        }
+    }
+#undef GW
+
+    /* the squares: corners and the largest admissible centre */
+    for (Py_ssize_t q = 0; q < nqr; q++)
+        for (Py_ssize_t p = 0; p < nqc; p++) {
+            double *x = sq + 5 * (q * nqc + p);
+            const double a = D[q * nnc + p], b = D[(q + 1) * nnc + p];
+            const double c = D[q * nnc + p + 1], d = D[(q + 1) * nnc + p + 1];
+            const double w = W[q * nqc + p];
+            if (!(w < INFINITY && a < INFINITY && b < INFINITY && c < INFINITY && d < INFINITY)) {
+                x[0] = x[1] = x[2] = x[3] = x[4] = INFINITY;
+                continue;
+            }
+            const double bw = dB * w;
+            const double ends[4][2] = {{a, c}, {a, b}, {b, d}, {c, d}};
+            double lo = -INFINITY, hi = INFINITY;
+            for (int k = 0; k < 4; k++) {
+                const double p0 = ends[k][0], p1 = ends[k][1];
+                const double mid = 0.5 * (p0 + p1);
+                double room = diag - fabs(p1 - p0) / bw;
+                room = room < 1.0 ? room : 1.0;
+                const double rad = 0.5 * bw * room;
+                lo = mid - rad > lo ? mid - rad : lo;
+                hi = mid + rad < hi ? mid + rad : hi;
+            }
+            if (lo > hi) {
+                if (lo - hi > GUIDE_TOLERANCE * bw)
+                    return 0; /* not a Lipschitz lattice: keep the plain heuristic */
+                hi = 0.5 * (lo + hi);
+            }
+            x[0] = a;
+            x[1] = b;
+            x[2] = c;
+            x[3] = d;
+            x[4] = hi;
+        }
+    G->ig = guide_eval(G, gr, gc);
+    G->active = 1;
+    return 0;
+}
