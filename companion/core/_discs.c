@@ -9,7 +9,9 @@
  * the runs of every footprint crossing a row are sorted by their first
  * column, merged, and each merged run is written once. Overlapping animals
  * (a herd's swept discs overlap heavily) cost their outlines, not their
- * areas times their count.
+ * areas times their count. The sweep keeps the footprints crossing the
+ * current row in the previous row's order, which changes little from one
+ * row to the next, so the insertion sort has little to do.
  *
  * Inputs are trusted: companion.core.inflation validates them.
  */
@@ -25,7 +27,8 @@
 #define FP_DISK 2
 
 typedef struct {
-    int64_t c0, c1; /* columns [c0, c1), clipped to the grid */
+    int64_t c0, c1; /* this row's columns [c0, c1), clipped to the grid (may be empty) */
+    Py_ssize_t k;   /* the footprint */
 } Run;
 
 /* floor(sqrt(x)) for 0 <= x < 2^62, exact. */
@@ -51,7 +54,7 @@ half_width(int kind, int64_t n, int64_t dr)
     return isqrt64(n * n - a * a);
 }
 
-/* Sort a row's runs by first column: a row holds tens of runs, mostly in order. */
+/* Sort runs by first column; they arrive mostly in order. */
 static void
 sort_runs(Run *a, Py_ssize_t n)
 {
@@ -77,6 +80,21 @@ rows_of(const int64_t *centers, const int64_t *radii, Py_ssize_t k, Py_ssize_t r
     *r0 = r - rad < 0 ? 0 : r - rad;
     *r1 = r + rad >= rows ? rows - 1 : r + rad;
     return 1;
+}
+
+/* Footprints by first on-grid row, for the sweep to pick up in order. */
+typedef struct {
+    int64_t r0, r1;
+    Py_ssize_t k;
+} Span;
+
+static int
+by_first_row(const void *pa, const void *pb)
+{
+    const Span *a = (const Span *)pa, *b = (const Span *)pb;
+    if (a->r0 != b->r0)
+        return a->r0 < b->r0 ? -1 : 1;
+    return a->k < b->k ? -1 : a->k > b->k;
 }
 
 PyDoc_STRVAR(paint_doc,
@@ -108,8 +126,8 @@ py_paint(PyObject *self, PyObject *args)
         return NULL;
     }
     PyObject *result = NULL;
-    Run *runs = NULL;
-    Py_ssize_t *first = NULL, *fill = NULL;
+    Span *spans = NULL;
+    Run *active = NULL;
     const char *fmt = ov.format ? ov.format : "B";
     const int is_float = fmt[0] == 'f' && ov.itemsize == 4;
     const int is_bool = (fmt[0] == '?' || fmt[0] == 'B' || fmt[0] == 'b') && ov.itemsize == 1;
@@ -121,50 +139,55 @@ py_paint(PyObject *self, PyObject *args)
     }
     const int64_t *centers = (const int64_t *)cv.buf;
     const int64_t *radii = (const int64_t *)rv.buf;
-    /* bucket the runs by row: count, prefix-sum, place */
-    first = (Py_ssize_t *)calloc((size_t)rows + 1, sizeof(Py_ssize_t));
-    if (first == NULL) {
+    spans = (Span *)malloc((size_t)(n > 0 ? n : 1) * sizeof(Span));
+    active = (Run *)malloc((size_t)(n > 0 ? n : 1) * sizeof(Run));
+    if (spans == NULL || active == NULL) {
         PyErr_NoMemory();
         goto done;
     }
-    int64_t r0, r1;
-    for (Py_ssize_t k = 0; k < n; k++)
-        if (rows_of(centers, radii, k, rows, cols, &r0, &r1))
-            for (int64_t row = r0; row <= r1; row++)
-                first[row + 1]++;
-    for (Py_ssize_t row = 0; row < rows; row++)
-        first[row + 1] += first[row];
-    runs = (Run *)malloc((size_t)(first[rows] > 0 ? first[rows] : 1) * sizeof(Run));
-    fill = (Py_ssize_t *)malloc((size_t)rows * sizeof(Py_ssize_t));
-    if (runs == NULL || fill == NULL) {
-        PyErr_NoMemory();
-        goto done;
-    }
-    memcpy(fill, first, (size_t)rows * sizeof(Py_ssize_t));
+    Py_ssize_t ns = 0;
     for (Py_ssize_t k = 0; k < n; k++) {
-        if (!rows_of(centers, radii, k, rows, cols, &r0, &r1))
-            continue;
-        const int64_t r = centers[2 * k], c = centers[2 * k + 1], rad = radii[k];
-        for (int64_t row = r0; row <= r1; row++) {
-            int64_t w = half_width(kind, rad, row - r);
-            int64_t c0 = c - w, c1 = c + w + 1;
-            runs[fill[row]++] = (Run){c0 < 0 ? 0 : c0, c1 > cols ? cols : c1}; /* may be empty */
-        }
+        int64_t r0, r1;
+        if (rows_of(centers, radii, k, rows, cols, &r0, &r1))
+            spans[ns++] = (Span){r0, r1, k};
     }
+    qsort(spans, (size_t)ns, sizeof(Span), by_first_row);
     unsigned char *bools = (unsigned char *)ov.buf;
     float *floats = (float *)ov.buf;
     const float v = (float)value;
-    for (Py_ssize_t row = 0; row < rows; row++) {
-        Run *a = runs + first[row];
-        const Py_ssize_t len = first[row + 1] - first[row];
-        sort_runs(a, len);
+    Py_ssize_t next = 0, len = 0;
+    for (Py_ssize_t row = 0; row < rows && (next < ns || len > 0); row++) {
+        /* drop the footprints that ended, keeping the order; take on those that start */
+        Py_ssize_t kept = 0;
+        for (Py_ssize_t i = 0; i < len; i++) {
+            const Py_ssize_t k = active[i].k;
+            if (centers[2 * k] + radii[k] >= row)
+                active[kept++] = active[i];
+        }
+        len = kept;
+        while (next < ns && spans[next].r0 == row)
+            active[len++] = (Run){0, 0, spans[next++].k};
+        if (len == 0) {
+            if (next < ns)
+                row = spans[next].r0 - 1; /* skip to the next footprint's first row */
+            continue;
+        }
+        for (Py_ssize_t i = 0; i < len; i++) {
+            const Py_ssize_t k = active[i].k;
+            const int64_t c = centers[2 * k + 1];
+            const int64_t w = half_width(kind, radii[k], row - centers[2 * k]);
+            const int64_t c0 = c - w, c1 = c + w + 1;
+            active[i].c0 = c0 < 0 ? 0 : c0;
+            active[i].c1 = c1 > cols ? cols : c1;
+        }
+        sort_runs(active, len);
         const Py_ssize_t base = row * cols;
         Py_ssize_t i = 0;
         while (i < len) {
-            int64_t c0 = a[i].c0, c1 = a[i].c1;
-            for (i++; i < len && a[i].c0 <= c1; i++)
-                if (a[i].c1 > c1)
-                    c1 = a[i].c1;
+            int64_t c0 = active[i].c0, c1 = active[i].c1;
+            for (i++; i < len && active[i].c0 <= c1; i++)
+                if (active[i].c1 > c1)
+                    c1 = active[i].c1;
             if (c0 >= c1)
                 continue;
             if (is_bool)
@@ -177,9 +200,8 @@ py_paint(PyObject *self, PyObject *args)
     result = Py_None;
     Py_INCREF(result);
 done:
-    free(runs);
-    free(first);
-    free(fill);
+    free(spans);
+    free(active);
     PyBuffer_Release(&rv);
     PyBuffer_Release(&cv);
     PyBuffer_Release(&ov);

@@ -26,6 +26,7 @@
  * tests/core/reference_search.py builds the same numbers in plain Python.
  */
 #include <math.h>
+#include <string.h>
 
 #define GUIDE_KAPPA (1.0 - 0x1p-30)
 /* a centre interval may be empty by rounding only: beyond this, fall back */
@@ -135,7 +136,7 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     G->nqr = nqr;
     G->nqc = nqc;
     /* arena: blocks, W, D, done flags (as doubles), squares, heap */
-    const Py_ssize_t need = nbr * nbc + nqr * nqc + 2 * nnr * nnc + 5 * nqr * nqc +
+    const Py_ssize_t need = cols + nbr * nbc + nqr * nqc + 2 * nnr * nnc + 5 * nqr * nqc +
                             (8 * nnr * nnc + 8) * (Py_ssize_t)(sizeof(GuideItem) / sizeof(double) + 1);
     if (need > guide_cap) {
         free(guide_mem);
@@ -147,7 +148,8 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
         }
         guide_cap = need;
     }
-    double *bmin = guide_mem;
+    double *scratch = guide_mem;
+    double *bmin = scratch + cols;
     double *W = bmin + nbr * nbc;
     double *D = W + nqr * nqc;
     double *done = D + nnr * nnc;
@@ -155,32 +157,63 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     GuideItem *heap = (GuideItem *)(sq + 5 * nqr * nqc);
     G->sq = sq;
 
-    /* block weights: min over free cells of cost, then 1 + it */
-    for (Py_ssize_t i = 0; i < nbr * nbc; i++)
-        bmin[i] = INFINITY;
-    for (Py_ssize_t r = 0; r < rows; r++) {
-        double *brow = bmin + (r >> shift) * nbc;
-        const unsigned char *b = blk + r * cols;
-        if (ckind == COST_F32) {
-            const float *cr = (const float *)cost + r * cols;
-            for (Py_ssize_t c = 0; c < cols; c++) {
-                double v = b[c] ? INFINITY : (double)cr[c];
-                double *t = &brow[c >> shift];
-                *t = v < *t ? v : *t;
+    /* block weights: min over free cells of cost, then 1 + it. Column-wise
+     * minima over a block row's B rows first (elementwise: vectorised), then
+     * one pass along the row per block. */
+    for (Py_ssize_t I = 0; I < nbr; I++) {
+        const Py_ssize_t r0 = I << shift, r1 = r0 + B < rows ? r0 + B : rows;
+        if (ckind == COST_F32) { /* min in float32: the same order as in double */
+            float *t = (float *)scratch;
+            for (Py_ssize_t c = 0; c < cols; c++)
+                t[c] = INFINITY;
+            for (Py_ssize_t r = r0; r < r1; r++) {
+                const unsigned char *b = blk + r * cols;
+                const float *cr = (const float *)cost + r * cols;
+                for (Py_ssize_t c = 0; c < cols; c++) {
+                    const float x = cr[c], y = b[c] ? INFINITY : x;
+                    t[c] = y < t[c] ? y : t[c];
+                }
+            }
+            for (Py_ssize_t J = 0; J < nbc; J++) {
+                const Py_ssize_t c1 = (J + 1) << shift < cols ? (J + 1) << shift : cols;
+                float m = INFINITY;
+                for (Py_ssize_t c = J << shift; c < c1; c++)
+                    m = t[c] < m ? t[c] : m;
+                bmin[I * nbc + J] = (double)m;
             }
         }
         else if (ckind == COST_F64) {
-            const double *cr = (const double *)cost + r * cols;
-            for (Py_ssize_t c = 0; c < cols; c++) {
-                double v = b[c] ? INFINITY : cr[c];
-                double *t = &brow[c >> shift];
-                *t = v < *t ? v : *t;
+            double *t = scratch;
+            for (Py_ssize_t c = 0; c < cols; c++)
+                t[c] = INFINITY;
+            for (Py_ssize_t r = r0; r < r1; r++) {
+                const unsigned char *b = blk + r * cols;
+                const double *cr = (const double *)cost + r * cols;
+                for (Py_ssize_t c = 0; c < cols; c++) {
+                    const double x = cr[c], y = b[c] ? INFINITY : x;
+                    t[c] = y < t[c] ? y : t[c];
+                }
+            }
+            for (Py_ssize_t J = 0; J < nbc; J++) {
+                const Py_ssize_t c1 = (J + 1) << shift < cols ? (J + 1) << shift : cols;
+                double m = INFINITY;
+                for (Py_ssize_t c = J << shift; c < c1; c++)
+                    m = t[c] < m ? t[c] : m;
+                bmin[I * nbc + J] = m;
             }
         }
-        else {
-            for (Py_ssize_t c = 0; c < cols; c++)
-                if (!b[c])
-                    brow[c >> shift] = 0.0;
+        else { /* no layer: 0 where the block has a free cell */
+            unsigned char *t = (unsigned char *)scratch;
+            memset(t, 1, (size_t)cols);
+            for (Py_ssize_t r = r0; r < r1; r++) {
+                const unsigned char *b = blk + r * cols;
+                for (Py_ssize_t c = 0; c < cols; c++)
+                    t[c] &= b[c];
+            }
+            for (Py_ssize_t J = 0; J < nbc; J++) {
+                const Py_ssize_t c0 = J << shift, c1 = c0 + B < cols ? c0 + B : cols;
+                bmin[I * nbc + J] = memchr(t + c0, 0, (size_t)(c1 - c0)) ? 0.0 : INFINITY;
+            }
         }
     }
     for (Py_ssize_t i = 0; i < nbr * nbc; i++)
