@@ -3,15 +3,14 @@
  * cost layers, from a Dijkstra on a coarse lattice. Included by _astar.c.
  *
  * Construction (B = 2^shift fine cells a side; see search.py for the proof):
- *   - block (I, J) = fine rows [I B, I B + B), cols [J B, J B + B); its weight
- *     m = min over its free cells of (1 + cost) (1 without a layer), inf if
- *     all blocked;
  *   - lattice node (i, j) sits at fine coordinates (i B - B/2 - 1/2,
  *     j B - B/2 - 1/2); square (q, p) has corners (q, p) "a", (q+1, p) "b",
  *     (q, p+1) "c", (q+1, p+1) "d", and holds fine cell (r, c) when
  *     q = (r + B/2) >> shift, p = (c + B/2) >> shift;
- *   - W(q, p) = min of m over blocks (q-1 .. q) x (p-1 .. p): every cell a
- *     move can enter while its segment touches the square;
+ *   - W(q, p) = min of (1 + cost) (1 without a layer) over the free cells of
+ *     rows (q-1) B + B/2 - 1 .. q B + B/2, columns likewise (inf if none):
+ *     every cell a move can enter while its segment touches the square (the
+ *     cell is at most one cell away from any point of the segment);
  *   - D = Dijkstra on the lattice from the goal square's corners (seeded with
  *     W(goal square) x octile distance to the goal): axis edges B W, diagonal
  *     edges diag B W, W the smaller of the squares beside an axis edge, the
@@ -127,7 +126,6 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
             Py_ssize_t cols, Py_ssize_t gr, Py_ssize_t gc, double diag, int shift)
 {
     const Py_ssize_t B = (Py_ssize_t)1 << shift, half = B >> 1;
-    const Py_ssize_t nbr = (rows + B - 1) >> shift, nbc = (cols + B - 1) >> shift;
     const Py_ssize_t nqr = ((rows - 1 + half) >> shift) + 1, nqc = ((cols - 1 + half) >> shift) + 1;
     const Py_ssize_t nnr = nqr + 1, nnc = nqc + 1;
     const double dB = (double)B;
@@ -136,8 +134,9 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     G->nqr = nqr;
     G->nqc = nqc;
     /* arena: blocks, W, D, done flags (as doubles), squares, heap */
-    const Py_ssize_t need = cols + nbr * nbc + nqr * nqc + 2 * nnr * nnc + 5 * nqr * nqc +
-                            (8 * nnr * nnc + 8) * (Py_ssize_t)(sizeof(GuideItem) / sizeof(double) + 1);
+    const Py_ssize_t npad = (nnr + 2) * (nnc + 2);
+    const Py_ssize_t need = cols + nqr * nqc + 6 * npad + 5 * nqr * nqc +
+                            (8 * npad + 8) * (Py_ssize_t)(sizeof(GuideItem) / sizeof(double) + 1);
     if (need > guide_cap) {
         free(guide_mem);
         guide_mem = (double *)malloc((size_t)need * sizeof(double));
@@ -149,24 +148,27 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
         guide_cap = need;
     }
     double *scratch = guide_mem;
-    double *bmin = scratch + cols;
-    double *W = bmin + nbr * nbc;
-    double *D = W + nqr * nqc;
-    double *done = D + nnr * nnc;
-    double *sq = done + nnr * nnc;
+    double *W = scratch + cols;
+    double *Dp = W + nqr * nqc; /* 4 edge arrays, then D, on the padded lattice */
+    double *done = Dp + 5 * npad;
+    double *sq = done + npad;
     GuideItem *heap = (GuideItem *)(sq + 5 * nqr * nqc);
     G->sq = sq;
 
-    /* block weights: min over free cells of cost, then 1 + it. Column-wise
-     * minima over a block row's B rows first (elementwise: vectorised), then
-     * one pass along the row per block. */
-    for (Py_ssize_t I = 0; I < nbr; I++) {
-        const Py_ssize_t r0 = I << shift, r1 = r0 + B < rows ? r0 + B : rows;
+    /* square weights: 1 + the cheapest free cell whose centre is within one
+     * cell of the square, i.e. rows (q-1) B + B/2 - 1 .. q B + B/2 (and the
+     * same for columns). Column-wise minima over a square row's B + 2 rows
+     * first (elementwise: vectorised), then one pass along the row. */
+    for (Py_ssize_t q = 0; q < nqr; q++) {
+        Py_ssize_t r0 = (q - 1) * B + half - 1, r1 = q * B + half;
+        r0 = r0 < 0 ? 0 : r0;
+        r1 = r1 > rows - 1 ? rows - 1 : r1;
+        double *wq = W + q * nqc;
         if (ckind == COST_F32) { /* min in float32: the same order as in double */
             float *t = (float *)scratch;
             for (Py_ssize_t c = 0; c < cols; c++)
                 t[c] = INFINITY;
-            for (Py_ssize_t r = r0; r < r1; r++) {
+            for (Py_ssize_t r = r0; r <= r1; r++) {
                 const unsigned char *b = blk + r * cols;
                 const float *cr = (const float *)cost + r * cols;
                 for (Py_ssize_t c = 0; c < cols; c++) {
@@ -174,19 +176,21 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
                     t[c] = y < t[c] ? y : t[c];
                 }
             }
-            for (Py_ssize_t J = 0; J < nbc; J++) {
-                const Py_ssize_t c1 = (J + 1) << shift < cols ? (J + 1) << shift : cols;
+            for (Py_ssize_t p = 0; p < nqc; p++) {
+                Py_ssize_t c0 = (p - 1) * B + half - 1, c1 = p * B + half;
+                c0 = c0 < 0 ? 0 : c0;
+                c1 = c1 > cols - 1 ? cols - 1 : c1;
                 float m = INFINITY;
-                for (Py_ssize_t c = J << shift; c < c1; c++)
+                for (Py_ssize_t c = c0; c <= c1; c++)
                     m = t[c] < m ? t[c] : m;
-                bmin[I * nbc + J] = (double)m;
+                wq[p] = 1.0 + (double)m; /* inf stays inf */
             }
         }
         else if (ckind == COST_F64) {
             double *t = scratch;
             for (Py_ssize_t c = 0; c < cols; c++)
                 t[c] = INFINITY;
-            for (Py_ssize_t r = r0; r < r1; r++) {
+            for (Py_ssize_t r = r0; r <= r1; r++) {
                 const unsigned char *b = blk + r * cols;
                 const double *cr = (const double *)cost + r * cols;
                 for (Py_ssize_t c = 0; c < cols; c++) {
@@ -194,46 +198,62 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
                     t[c] = y < t[c] ? y : t[c];
                 }
             }
-            for (Py_ssize_t J = 0; J < nbc; J++) {
-                const Py_ssize_t c1 = (J + 1) << shift < cols ? (J + 1) << shift : cols;
+            for (Py_ssize_t p = 0; p < nqc; p++) {
+                Py_ssize_t c0 = (p - 1) * B + half - 1, c1 = p * B + half;
+                c0 = c0 < 0 ? 0 : c0;
+                c1 = c1 > cols - 1 ? cols - 1 : c1;
                 double m = INFINITY;
-                for (Py_ssize_t c = J << shift; c < c1; c++)
+                for (Py_ssize_t c = c0; c <= c1; c++)
                     m = t[c] < m ? t[c] : m;
-                bmin[I * nbc + J] = m;
+                wq[p] = 1.0 + m;
             }
         }
-        else { /* no layer: 0 where the block has a free cell */
+        else { /* no layer: 1 where the window has a free cell */
             unsigned char *t = (unsigned char *)scratch;
             memset(t, 1, (size_t)cols);
-            for (Py_ssize_t r = r0; r < r1; r++) {
+            for (Py_ssize_t r = r0; r <= r1; r++) {
                 const unsigned char *b = blk + r * cols;
                 for (Py_ssize_t c = 0; c < cols; c++)
                     t[c] &= b[c];
             }
-            for (Py_ssize_t J = 0; J < nbc; J++) {
-                const Py_ssize_t c0 = J << shift, c1 = c0 + B < cols ? c0 + B : cols;
-                bmin[I * nbc + J] = memchr(t + c0, 0, (size_t)(c1 - c0)) ? 0.0 : INFINITY;
+            for (Py_ssize_t p = 0; p < nqc; p++) {
+                Py_ssize_t c0 = (p - 1) * B + half - 1, c1 = p * B + half;
+                c0 = c0 < 0 ? 0 : c0;
+                c1 = c1 > cols - 1 ? cols - 1 : c1;
+                wq[p] = memchr(t + c0, 0, (size_t)(c1 - c0 + 1)) ? 1.0 : INFINITY;
             }
         }
     }
-    for (Py_ssize_t i = 0; i < nbr * nbc; i++)
-        bmin[i] = 1.0 + bmin[i]; /* inf stays inf */
-    for (Py_ssize_t q = 0; q < nqr; q++)
-        for (Py_ssize_t p = 0; p < nqc; p++) {
-            double w = INFINITY;
-            for (Py_ssize_t I = q - 1; I <= q; I++)
-                for (Py_ssize_t J = p - 1; J <= p; J++)
-                    if (I >= 0 && I < nbr && J >= 0 && J < nbc && bmin[I * nbc + J] < w)
-                        w = bmin[I * nbc + J];
-            W[q * nqc + p] = w;
-        }
 #define GW(q, p) ((q) >= 0 && (q) < nqr && (p) >= 0 && (p) < nqc ? W[(q) * nqc + (p)] : INFINITY)
 
-    /* lattice Dijkstra from the goal square's corners */
-    for (Py_ssize_t i = 0; i < nnr * nnc; i++) {
-        D[i] = INFINITY;
-        done[i] = 0.0;
+    /* lattice Dijkstra from the goal square's corners, on a copy of the
+     * lattice with a ring of edgeless nodes around it (no bounds checks);
+     * each node's edges to the right, down, down-right, down-left first */
+    const Py_ssize_t pc = nnc + 2, pn = (nnr + 2) * pc;
+    double *er = Dp, *ed = er + pn, *edr = ed + pn, *edl = edr + pn;
+    for (Py_ssize_t u = 0; u < pn; u++) {
+        Dp[4 * pn + u] = INFINITY;
+        done[u] = 0.0;
+        er[u] = ed[u] = edr[u] = edl[u] = INFINITY;
     }
+    double *D = Dp + 4 * pn;
+    for (Py_ssize_t i = 0; i < nnr; i++)
+        for (Py_ssize_t j = 0; j < nnc; j++) {
+            const Py_ssize_t u = (i + 1) * pc + j + 1;
+            double w1, w2;
+            if (j + 1 < nnc) { /* along a lattice row: the squares above and below */
+                w1 = GW(i - 1, j), w2 = GW(i, j);
+                er[u] = dB * (w1 < w2 ? w1 : w2);
+            }
+            if (i + 1 < nnr) {
+                w1 = GW(i, j - 1), w2 = GW(i, j);
+                ed[u] = dB * (w1 < w2 ? w1 : w2);
+                if (j + 1 < nnc)
+                    edr[u] = diag * (dB * GW(i, j));
+                if (j > 0)
+                    edl[u] = diag * (dB * GW(i, j - 1));
+            }
+        }
     const double dm1 = diag - 1.0;
     const Py_ssize_t qg = (gr + half) >> shift, pg = (gc + half) >> shift;
     const double wg = W[qg * nqc + pg];
@@ -242,41 +262,23 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
         for (Py_ssize_t j = pg; j <= pg + 1; j++) {
             double yr = (double)(i * B - half) - 0.5, yc = (double)(j * B - half) - 0.5;
             double seed = wg * guide_octile(fabs(yr - (double)gr), fabs(yc - (double)gc), dm1);
-            D[i * nnc + j] = seed;
-            guide_heap_push(heap, &hn, (GuideItem){seed, (int32_t)(i * nnc + j)});
+            const Py_ssize_t u = (i + 1) * pc + j + 1;
+            D[u] = seed;
+            guide_heap_push(heap, &hn, (GuideItem){seed, (int32_t)u});
         }
-    static const int di8[8] = {0, 0, 1, -1, 1, 1, -1, -1}, dj8[8] = {1, -1, 0, 0, 1, -1, 1, -1};
     while (hn > 0) {
         GuideItem it = guide_heap_pop(heap, &hn);
-        Py_ssize_t u = it.node;
+        const Py_ssize_t u = it.node;
         if (done[u] != 0.0 || it.d > D[u])
             continue;
         done[u] = 1.0;
-        const Py_ssize_t i = u / nnc, j = u % nnc;
+        const Py_ssize_t nb[8] = {u + 1, u - 1, u + pc, u - pc, u + pc + 1, u - pc - 1, u + pc - 1, u - pc + 1};
+        const double w8[8] = {er[u], er[u - 1], ed[u], ed[u - pc], edr[u], edr[u - pc - 1], edl[u], edl[u - pc + 1]};
         for (int k = 0; k < 8; k++) {
-            const Py_ssize_t ni = i + di8[k], nj = j + dj8[k];
-            if (ni < 0 || ni >= nnr || nj < 0 || nj >= nnc)
+            const Py_ssize_t v = nb[k];
+            if (!(w8[k] < INFINITY) || done[v] != 0.0)
                 continue;
-            const Py_ssize_t v = ni * nnc + nj;
-            if (done[v] != 0.0)
-                continue;
-            double w;
-            if (di8[k] == 0) { /* along a lattice row: squares above and below */
-                Py_ssize_t p = j < nj ? j : nj;
-                double w1 = GW(i - 1, p), w2 = GW(i, p);
-                w = dB * (w1 < w2 ? w1 : w2);
-            }
-            else if (dj8[k] == 0) {
-                Py_ssize_t q = i < ni ? i : ni;
-                double w1 = GW(q, j - 1), w2 = GW(q, j);
-                w = dB * (w1 < w2 ? w1 : w2);
-            }
-            else {
-                w = diag * (dB * GW(i < ni ? i : ni, j < nj ? j : nj));
-            }
-            if (!(w < INFINITY))
-                continue;
-            double nd = it.d + w;
+            const double nd = it.d + w8[k];
             if (nd < D[v]) {
                 D[v] = nd;
                 guide_heap_push(heap, &hn, (GuideItem){nd, (int32_t)v});
@@ -289,8 +291,8 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     for (Py_ssize_t q = 0; q < nqr; q++)
         for (Py_ssize_t p = 0; p < nqc; p++) {
             double *x = sq + 5 * (q * nqc + p);
-            const double a = D[q * nnc + p], b = D[(q + 1) * nnc + p];
-            const double c = D[q * nnc + p + 1], d = D[(q + 1) * nnc + p + 1];
+            const double a = D[(q + 1) * pc + p + 1], b = D[(q + 2) * pc + p + 1];
+            const double c = D[(q + 1) * pc + p + 2], d = D[(q + 2) * pc + p + 2];
             const double w = W[q * nqc + p];
             if (!(w < INFINITY && a < INFINITY && b < INFINITY && c < INFINITY && d < INFINITY)) {
                 x[0] = x[1] = x[2] = x[3] = x[4] = INFINITY;

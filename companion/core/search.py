@@ -42,12 +42,12 @@ kappa * (I(cell) - I(goal))), kappa = 1 - 2**-30. Consistency is all A*
 needs (h(goal) = 0 then makes it admissible), and it holds when, for every
 move x -> y, h(x) - h(y) <= length * (1 + cost[y]):
 
-* blocks of B x B cells get m = min over their free cells of 1 + cost (inf
-  when all blocked); lattice node (i, j) sits at cell coordinates
-  (i B - B/2 - 1/2, j B - B/2 - 1/2), and the square between four nodes
-  gets W = the min of m over the 2 x 2 blocks it overlaps. A move whose
-  segment touches the square ends in a cell of those blocks, so it costs
-  at least W per unit of length;
+* lattice node (i, j) sits at cell coordinates (i B - B/2 - 1/2,
+  j B - B/2 - 1/2); the square between four nodes gets W = the min of
+  1 + cost over the free cells within one cell of it (inf if there are
+  none). A move whose segment touches the square ends in such a cell (no
+  point of the segment is more than one cell from its end), so it costs at
+  least W per unit of length;
 * I is linear on the 4 triangles that the square's centre cuts it into, and
   its gradient there lies in the octile dual ball of radius W
   (|gx| <= W, |gy| <= W, |gx| + |gy| <= sqrt(2) W): a straight move then
@@ -66,9 +66,13 @@ move x -> y, h(x) - h(y) <= length * (1 + cost[y]):
   a cell in a square it cannot reach cannot reach the goal, gets h = inf and
   is never opened (a start there is NoPath at once).
 
-The guide costs a pass over the grid and a Dijkstra on (cells / 64) nodes;
-tests/reference_search.py builds it in plain Python and checks the kernel's
-paths against it, tie-breaks included.
+The guide sees walls and cost regions wider than about a square and a cell
+(thinner ones it ignores: it stays a lower bound). It costs a pass over the
+grid and a Dijkstra on (cells / 64) nodes, about 1.5 ms on 1000 x 1000
+cells, and cut the median expansions of tools/bench_replan.py from 280k to
+45k (squares of 4 cells: 36k, but a 5 ms build; of 16: 68k).
+tests/reference_search.py builds the guide in plain Python and checks the
+kernel's paths against it, tie-breaks included.
 
 Awkward cases (``escape=True``, the default)
 --------------------------------------------

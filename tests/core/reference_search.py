@@ -93,20 +93,21 @@ class Guide:
         rows, cols = len(blocked), len(blocked[0])
         self.B = B = 1 << shift
         half = B // 2
-        nbr, nbc = (rows + B - 1) // B, (cols + B - 1) // B
         self.nqr, self.nqc = nqr, nqc = (rows - 1 + half) // B + 1, (cols - 1 + half) // B + 1
         nnr, nnc = nqr + 1, nqc + 1
-        # blocks: 1 + the cheapest free cell
-        low = [[INF] * nbc for _ in range(nbr)]
-        for r in range(rows):
-            for c in range(cols):
-                if not blocked[r][c]:
-                    v = 0.0 if cost is None else float(cost[r][c])
-                    low[r // B][c // B] = min(low[r // B][c // B], v)
-        m = [[1.0 + v for v in row] for row in low]
-        # squares: the cheapest of the 2 x 2 blocks they overlap
-        W = [[min((m[i][j] for i in (q - 1, q) for j in (p - 1, p) if 0 <= i < nbr and 0 <= j < nbc),
-                  default=INF) for p in range(nqc)] for q in range(nqr)]
+
+        def window(k, n):
+            """The cells within one cell of square k's side: k B - B/2 - 1 .. k B + B/2."""
+            return range(max(0, (k - 1) * B + half - 1), min(n - 1, k * B + half) + 1)
+
+        # squares: 1 + the cheapest free cell in the window (a move touching the square ends there)
+        W = [[INF] * nqc for _ in range(nqr)]
+        for q in range(nqr):
+            for p in range(nqc):
+                low = min((0.0 if cost is None else float(cost[r][c])
+                           for r in window(q, rows) for c in window(p, cols) if not blocked[r][c]),
+                          default=INF)
+                W[q][p] = 1.0 + low
 
         def w_sq(q, p):
             return W[q][p] if 0 <= q < nqr and 0 <= p < nqc else INF

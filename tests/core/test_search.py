@@ -613,7 +613,7 @@ def legal_moves(blocked, r, c):
 
 
 @settings(max_examples=150, deadline=None)
-@given(walled_maps(), st.sampled_from([1, 2, 3]))
+@given(walled_maps(), st.sampled_from([1, 2, 3, 4]))
 def test_guided_paths_are_optimal_and_exactly_the_reference_guided_astar(case, shift):
     # Given a map with walls and cost discs, the reference guided A* and Dijkstra on it
     blocked, start, goal, cost = case
@@ -637,7 +637,7 @@ def test_guided_paths_are_optimal_and_exactly_the_reference_guided_astar(case, s
 
 
 @settings(max_examples=60, deadline=None)
-@given(walled_maps(max_side=32), st.sampled_from([1, 2, 3]))
+@given(walled_maps(max_side=32), st.sampled_from([1, 2, 3, 4]))
 def test_the_guide_is_consistent_on_every_legal_move_and_zero_at_the_goal(case, shift):
     # Given the guide of a map with walls and cost discs
     blocked, _, goal, cost = case
@@ -687,7 +687,8 @@ def test_a_square_centre_exists_for_every_set_of_lipschitz_corners():
 
 def test_the_guided_search_floods_less_than_half_the_pocket_the_goal_lies_behind():
     # Given a drone at the mouth of a walled pocket, and its goal just behind the pocket's back wall
-    # (walls 24 cells thick: the guide sees walls that fill whole 2 x 2 blocks of its squares)
+    # (walls 24 cells thick, three of the guide's squares of 8 cells: it sees walls that fill a square
+    # and the cell around it)
     blocked = np.zeros((200, 200), dtype=bool)
     blocked[20:180, 40:64] = True      # back wall
     blocked[20:44, 64:190] = True      # side walls
@@ -696,7 +697,8 @@ def test_the_guided_search_floods_less_than_half_the_pocket_the_goal_lies_behind
 
     # When planned with the plain and the guided heuristic
     plain = astar(blocked, start, goal)
-    guided = astar(blocked, start, goal, guided=True)
+    with guide_shift(3):
+        guided = astar(blocked, start, goal, guided=True)
 
     # Then both are optimal, and the guided one expands a fraction of the cells
     assert guided.cost == pytest.approx(plain.cost, rel=1e-12)
@@ -704,7 +706,8 @@ def test_the_guided_search_floods_less_than_half_the_pocket_the_goal_lies_behind
 
 
 def test_the_guided_search_knows_a_caution_ring_costs_more_than_its_width():
-    # Given a ring of slow flight (2.57 extra per metre) around a keep-out between start and goal
+    # Given a ring of slow flight (2.57 extra per metre) around a keep-out between start and goal,
+    # guided on squares of 8 cells
     rr, cc = np.indices((200, 200))
     d2 = (rr - 100) ** 2 + (cc - 100) ** 2
     blocked = d2 <= 30 ** 2
@@ -713,7 +716,8 @@ def test_the_guided_search_knows_a_caution_ring_costs_more_than_its_width():
 
     # When planned with the plain and the guided heuristic
     plain = astar(blocked, start, goal, cost=cost)
-    guided = astar(blocked, start, goal, cost=cost, guided=True)
+    with guide_shift(3):
+        guided = astar(blocked, start, goal, cost=cost, guided=True)
 
     # Then both are optimal under the layer, and the guided one expands fewer cells
     assert guided.cost == pytest.approx(plain.cost, rel=1e-12)
