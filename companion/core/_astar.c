@@ -602,8 +602,8 @@ py_astar(PyObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "OOnnnndi|i", &blocked, &cost, &rows, &cols, &start, &goal,
                           &diag, &hkind, &shift))
         return NULL;
-    if (shift < 1 || shift > 12) {
-        PyErr_SetString(PyExc_ValueError, "guide_shift must be 1..12");
+    if (shift < 1 || shift > 6) {
+        PyErr_SetString(PyExc_ValueError, "guide_shift must be 1..6");
         return NULL;
     }
     Py_buffer bview, cview;

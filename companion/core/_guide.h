@@ -31,11 +31,20 @@
 /* a centre interval may be empty by rounding only: beyond this, fall back */
 #define GUIDE_TOLERANCE 1e-10
 
+/* Where a cell centre lies in its square: the triangle's edge corners
+ * (indices into a square's a, b, c, d) and the two weights of
+ * I = P0 + alpha (P1 - P0) + beta (2 centre - P0 - P1). */
+typedef struct {
+    double alpha, beta;
+    int32_t i0, i1;
+} GuideSpot;
+
 typedef struct {
     int active; /* 0: the plain octile heuristic */
     int shift;
     Py_ssize_t nqr, nqc; /* squares */
     double *sq;          /* per square a, b, c, d, centre; a = inf: unreachable */
+    GuideSpot *spot;     /* B x B: by the cell's (row, col) offset in its square */
     double ig;           /* I(goal) */
 } Guide;
 
@@ -82,30 +91,39 @@ guide_heap_pop(GuideItem *h, Py_ssize_t *n)
     return top;
 }
 
+/* The triangle of the cell at offset (ku, kv) in its square, at
+ * fu = (ku + 1/2) / B, fv = (kv + 1/2) / B: nearest the side fu = 0 (a-c),
+ * fv = 0 (a-b), fu = 1 (b-d) or fv = 1 (c-d). */
+static GuideSpot
+guide_spot(int ku, int kv, int shift)
+{
+    const double inv = 1.0 / (double)((Py_ssize_t)1 << shift);
+    const double fu = (double)ku * inv + 0.5 * inv, fv = (double)kv * inv + 0.5 * inv;
+    if (fu <= fv && fu <= 1.0 - fv)
+        return (GuideSpot){fv, fu, 0, 2};
+    if (fv <= fu && fv <= 1.0 - fu)
+        return (GuideSpot){fu, fv, 0, 1};
+    if (fu >= fv)
+        return (GuideSpot){fv, 1.0 - fu, 1, 3};
+    return (GuideSpot){fu, 1.0 - fv, 2, 3};
+}
+
 /* The unscaled potential at fine cell (r, c); inf when unreachable. */
-static inline double
+static inline __attribute__((always_inline)) double
 guide_eval(const Guide *G, Py_ssize_t r, Py_ssize_t c)
 {
     const int s = G->shift;
-    const Py_ssize_t B = (Py_ssize_t)1 << s, half = B >> 1;
+    const Py_ssize_t half = ((Py_ssize_t)1 << s) >> 1, mask = ((Py_ssize_t)1 << s) - 1;
     const Py_ssize_t q = (r + half) >> s, p = (c + half) >> s;
-    const double inv = 1.0 / (double)B;
-    const double fu = (double)((r + half) & (B - 1)) * inv + 0.5 * inv;
-    const double fv = (double)((c + half) & (B - 1)) * inv + 0.5 * inv;
     const double *x = G->sq + 5 * (q * G->nqc + p);
-    const double a = x[0], b = x[1], cc = x[2], d = x[3], m = x[4];
-    if (!(a < INFINITY))
+    if (!(x[0] < INFINITY))
         return INFINITY;
-    if (fu <= fv && fu <= 1.0 - fv)
-        return a + fv * (cc - a) + fu * (2.0 * m - a - cc);
-    if (fv <= fu && fv <= 1.0 - fu)
-        return a + fu * (b - a) + fv * (2.0 * m - a - b);
-    if (fu >= fv)
-        return b + fv * (d - b) + (1.0 - fu) * (2.0 * m - b - d);
-    return cc + fu * (d - cc) + (1.0 - fv) * (2.0 * m - cc - d);
+    const GuideSpot t = G->spot[(((r + half) & mask) << s) | ((c + half) & mask)];
+    const double p0 = x[t.i0], p1 = x[t.i1];
+    return p0 + t.alpha * (p1 - p0) + t.beta * (2.0 * x[4] - p0 - p1);
 }
 
-static inline double
+static inline __attribute__((always_inline)) double
 guide_h(const Guide *G, Py_ssize_t r, Py_ssize_t c, double octile)
 {
     double v = GUIDE_KAPPA * (guide_eval(G, r, c) - G->ig);
@@ -136,6 +154,7 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     /* arena: blocks, W, D, done flags (as doubles), squares, heap */
     const Py_ssize_t npad = (nnr + 2) * (nnc + 2);
     const Py_ssize_t need = cols + nqr * nqc + 6 * npad + 5 * nqr * nqc +
+                            B * B * (Py_ssize_t)(sizeof(GuideSpot) / sizeof(double)) +
                             (8 * npad + 8) * (Py_ssize_t)(sizeof(GuideItem) / sizeof(double) + 1);
     if (need > guide_cap) {
         free(guide_mem);
@@ -152,8 +171,13 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     double *Dp = W + nqr * nqc; /* 4 edge arrays, then D, on the padded lattice */
     double *done = Dp + 5 * npad;
     double *sq = done + npad;
-    GuideItem *heap = (GuideItem *)(sq + 5 * nqr * nqc);
+    GuideSpot *spot = (GuideSpot *)(sq + 5 * nqr * nqc);
+    GuideItem *heap = (GuideItem *)(spot + B * B);
     G->sq = sq;
+    G->spot = spot;
+    for (int ku = 0; ku < B; ku++)
+        for (int kv = 0; kv < B; kv++)
+            spot[(ku << shift) | kv] = guide_spot(ku, kv, shift);
 
     /* square weights: 1 + the cheapest free cell whose centre is within one
      * cell of the square, i.e. rows (q-1) B + B/2 - 1 .. q B + B/2 (and the

@@ -318,6 +318,8 @@ def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndar
         return blocked
     on_path = cost[cells[:, 0], cells[:, 1]][~blocked[cells[:, 0], cells[:, 1]]]
     worst = float(on_path.max()) if on_path.size else 0.0
+    if float(cost.max()) <= worst:      # the usual case: the path crosses the slowest ring
+        return blocked
     return blocked | (cost > worst)
 
 

@@ -33,20 +33,19 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
                    cruise_speed_m_s: float, speed_fraction: float, pad_cells: float) -> np.ndarray | None:
     """The cost layer of the rings slower than cruise (None: no ring is)."""
     by_key = {z.key: z for z in zones}
-    rings: dict[float, list[Disc]] = {}
+    rings = []                                   # (extra cost, north, east, ring radius) per disc
     for d in discs:
         z = by_key.get(d.key)
         if z is None:
             continue
         speed = z.max_approach_speed_m_s * speed_fraction
         if 0 < speed < cruise_speed_m_s:
-            ring = Disc(d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m, d.time_s, d.key)
-            rings.setdefault(cruise_speed_m_s / speed - 1.0, []).append(ring)
+            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m))
     if not rings:
         return None
+    table = np.array(rings, dtype=float)
     cost = np.zeros(grid.shape, dtype=np.float32)
-    for value, ring_discs in sorted(rings.items()):          # slowest last: it wins where rings overlap
-        arr = np.array([[d.north_m, d.east_m, d.radius_m] for d in ring_discs], dtype=float)
-        centers, radii = grid.disc_cells(arr, pad_cells)
-        inflation.paint(cost, centers, radii, value)
+    for value in np.unique(table[:, 0]):                     # slowest last: it wins where rings overlap
+        centers, radii = grid.disc_cells(table[table[:, 0] == value, 1:], pad_cells)
+        inflation.paint(cost, centers, radii, float(value))
     return cost
