@@ -6,9 +6,11 @@
  *   - straight moves have length 1, diagonal moves length `diag`
  *     (sqrt(2) in octile mode, 1.4 in the paper's mode);
  *   - a diagonal move needs both orthogonal neighbours free (no corner cutting);
- *   - a move into cell c costs length * (1 + cost[c]) when a cost layer is given;
+ *   - a move into cell c costs length * (1 + cost[c]) when a cost layer is
+ *     given (float64, or float32 read as the same doubles);
  *   - closed cells are never reopened (the paper's algorithm; with the octile
- *     heuristic, which is consistent, this loses nothing);
+ *     heuristic, or the guided one (_guide.h), both consistent, this loses
+ *     nothing);
  *   - the open list is ordered by f, then larger g (compared after rounding
  *     to float32), then lower cell index: a total order, so the result does
  *     not depend on heap layout or neighbour order, and a plain heapq
@@ -20,9 +22,12 @@
  * 16-byte integer keys with decrease-key (each open cell once: with lazy
  * deletion half the pops were dead entries), behind a short sorted "front"
  * that takes the successors which pop next anyway; the open list, not the
- * grid, dominates the time. The GIL is held throughout because the
- * workspace is shared; searches are short. tools/bench_search.py measures
- * it against a plain C A* (tools/bench/ref_astar.c) and other peers.
+ * grid, dominates the time. (Tried and dropped: lazy deletion, slower even
+ * with a cost layer; the heap positions in an array apart from Node; a ring
+ * of f-buckets ahead of the heap, which kept the heap at a few hundred
+ * entries and made the guided search no faster.) The GIL is held throughout
+ * because the workspace is shared; searches are short. tools/bench_search.py
+ * measures it against a plain C A* (tools/bench/ref_astar.c) and other peers.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>

@@ -39,6 +39,14 @@ costlier than the worst one the search accepted.
 
 `classic: true` is the paper's classic A* (n = 0): each animal blocks only the
 cell it stands in now, nothing is predicted or inflated.
+
+Search
+------
+companion.core.search's A*, in octile mode with its guided heuristic: still
+optimal under the cost layer, but it does not flood the pockets the keep-outs
+make or the caution rings the straight line ignores (tools/bench_replan.py:
+45k cells expanded where the plain octile heuristic expands 280k). Among
+equally cheap paths it may pick another one than the plain heuristic would.
 """
 
 from __future__ import annotations
