@@ -19,8 +19,8 @@
  *     is the largest that keeps every triangle's gradient inside the octile
  *     dual ball of radius W (|gx|, |gy| <= W, |gx| + |gy| <= diag W);
  *   - I(r, c) = that piecewise-linear function at the cell centre;
- *     h = max(octile, kappa (I(cell) - I(goal))), kappa = 1 - 2^-30 so that
- *     rounding cannot break consistency. Cells whose square the lattice
+ *     h = max(octile, kappa (I(cell) - I(goal))), kappa = 1 - 2^-30 leaving
+ *     room for the guide's own rounding. Cells whose square the lattice
  *     cannot reach from the goal cannot reach it either: h = inf.
  * tests/core/reference_search.py builds the same numbers in plain Python.
  */
@@ -151,7 +151,8 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     G->shift = shift;
     G->nqr = nqr;
     G->nqc = nqc;
-    /* arena: blocks, W, D, done flags (as doubles), squares, heap */
+    /* arena: a row of scratch, W, the padded lattice's 4 edge arrays and D and
+     * done flags (as doubles), squares, spots, the Dijkstra's heap */
     const Py_ssize_t npad = (nnr + 2) * (nnc + 2);
     const Py_ssize_t need = cols + nqr * nqc + 6 * npad + 5 * nqr * nqc +
                             B * B * (Py_ssize_t)(sizeof(GuideSpot) / sizeof(double)) +
