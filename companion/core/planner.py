@@ -46,6 +46,14 @@ one that keeps its distance.
 
 `classic: true` is the paper's classic A* (n = 0): each animal blocks only the
 cell it stands in now, nothing is predicted or inflated.
+
+Search
+------
+companion.core.search's A*, in octile mode with its guided heuristic: still
+optimal under the cost layer, but it does not flood the pockets the keep-outs
+make or the caution rings the straight line ignores (tools/bench_replan.py:
+45k cells expanded where the plain octile heuristic expands 280k). Among
+equally cheap paths it may pick another one than the plain heuristic would.
 """
 
 from __future__ import annotations
@@ -293,7 +301,9 @@ def _route(blocked: np.ndarray, cost: np.ndarray | None, escape_cost: np.ndarray
         # Out, and wait there: the safe point nearest the goal may lie on the far side of the zone.
         return escape(blocked, start, mode=mode, cost=escape_cost), False
     try:
-        return astar(blocked, start, goal_cell, mode=mode, cost=cost, escape_cost=escape_cost), False
+        # The guide's lower bound (companion.core.search) spares the flood in octile mode.
+        return astar(blocked, start, goal_cell, mode=mode, cost=cost, escape_cost=escape_cost,
+                     guided=mode == "octile"), False
     except NoPath:
         if not blocked[start]:
             raise                      # a free drone with no route holds (companion.core.safety)
@@ -309,6 +319,8 @@ def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndar
         return blocked
     on_path = cost[cells[:, 0], cells[:, 1]][~blocked[cells[:, 0], cells[:, 1]]]
     worst = float(on_path.max()) if on_path.size else 0.0
+    if float(cost.max()) <= worst:      # the usual case: the path crosses the slowest ring
+        return blocked
     return blocked | (cost > worst)
 
 
