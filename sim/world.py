@@ -73,6 +73,10 @@ class Endpoint:
     decoder: Codec
     encoders: dict[int, Framer]
     outbox: bytearray = field(default_factory=bytearray)
+    # direct (no bytes): (component, msg id, payload) per message, or a framed
+    # packet when the payload could not be packed; only the ids in `wanted`
+    direct: list | None = None
+    wanted: frozenset[int] = frozenset()
 
 
 class World:
@@ -142,15 +146,18 @@ class World:
                    scenario_name=scenario.name, seed=scenario.seed, **kwargs)
 
     # ------------------------------------------------------------------ endpoints
-    def add_endpoint(self, name: str, profile: str = "onboard") -> None:
+    def add_endpoint(self, name: str, profile: str = "onboard", *, direct: frozenset[int] | None = None) -> None:
         """A MAVLink peer. PX4 profiles: 'onboard' (the offboard API link, 14540)
-        or 'normal' (a ground station, 14550)."""
+        or 'normal' (a ground station, 14550). `direct`: the message ids this
+        peer wants, handed over unframed (`drain_direct`) instead of as bytes;
+        what it sends the world is still bytes (`feed`)."""
         if name in self.endpoints:
             raise ValueError(f"endpoint {name!r} exists")
         encoders = {self.autopilot.component_id: Framer(self.system_id, self.autopilot.component_id),
                     self.detector_component_id: Framer(self.system_id, self.detector_component_id)}
         self.endpoints[name] = Endpoint(name, profile, Codec(self.system_id, self.autopilot.component_id),
-                                        encoders)
+                                        encoders, direct=None if direct is None else [],
+                                        wanted=frozenset(direct or ()))
         self.autopilot.add_link(name, profile)
 
     def feed(self, data: bytes, from_endpoint: str) -> int:
@@ -176,11 +183,20 @@ class World:
             return data
         out = {}
         for name, ep in self.endpoints.items():
+            if ep.direct is not None:
+                continue
             if ep.outbox:
                 out[name] = bytes(ep.outbox)
                 ep.outbox.clear()
             else:
                 out[name] = b""
+        return out
+
+    def drain_direct(self, endpoint: str) -> list:
+        """What waits for a direct endpoint: (component, msg id, payload) or a
+        framed packet per message, in the order the world sent them."""
+        ep = self.endpoints[endpoint]
+        out, ep.direct = ep.direct, []
         return out
 
     def _send(self, outgoing, component: int | None = None) -> None:
@@ -203,11 +219,18 @@ class World:
             msg, pk = done
             if link is None:
                 for ep in endpoints.values():
-                    ep.outbox += ep.encoders[comp].frame(msg, pk)
+                    if ep.direct is None:
+                        ep.outbox += ep.encoders[comp].frame(msg, pk)
+                    else:
+                        _hand_direct(ep, comp, msg, pk)
             else:
                 ep = endpoints.get(link)
-                if ep is not None:
+                if ep is None:
+                    pass
+                elif ep.direct is None:
                     ep.outbox += ep.encoders[comp].frame(msg, pk)
+                else:
+                    _hand_direct(ep, comp, msg, pk)
 
     # ------------------------------------------------------------------ time
     def step(self, dt: float | None = None) -> None:
@@ -307,3 +330,16 @@ class World:
         path.parent.mkdir(parents=True, exist_ok=True)
         data = {**self.report_dict(), **(extra or {})}
         path.write_text(json.dumps(data, indent=2, allow_nan=False, default=str) + "\n")
+
+
+def _hand_direct(ep: Endpoint, comp: int, msg, pk) -> None:
+    """One message for a direct endpoint: its payload as packed for the wire,
+    or (a message the framer cannot pack) the framed packet."""
+    direct = ep.direct
+    if direct is None:
+        return
+    if pk is None:
+        if msg.get_msgId() in ep.wanted:
+            direct.append(ep.encoders[comp].frame(msg, None))
+    elif pk[2] in ep.wanted:
+        direct.append((comp, pk[2], pk[0]))

@@ -8,6 +8,12 @@ companion tick of sim time. The companion's clock is the sim's, shifted to a
 fixed UNIX epoch and cut to whole microseconds like a .tlog, so a recorded
 lockstep flight replays bit for bit (companion.replay).
 
+`fly(..., direct=True)` skips the byte round-trip inbound where the bytes
+are not under test (sweeps): the World hands over each message's packed
+payload and the node gets the message a decoder would build from it
+(DirectPipe), so setpoints and report are the same (tests/app/test_lockstep.py,
+tools/bench_lockstep.py --direct); nothing is recorded.
+
     result = fly(load_scenario(path), flavor="px4")
     result.report["disturbances"], result.mission_complete
 
@@ -28,9 +34,12 @@ from companion.core.config import CompanionConfig
 from companion.core.node import Node, Phase
 from companion.core.species import SpeciesTable
 from companion.mavlink.bridge import CompanionBridge
+from companion.mavlink.codec import Codec, Packet
 from companion.mavlink.driver import Driver, Port
+from companion.mavlink.inbound import translated_message_ids
 from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import MemoryPipe
+from companion.mavlink.unpack import message_from_payload
 from companion.reports.incidents import event_record, incidents
 from sim.world import World
 
@@ -79,7 +88,7 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
         progress: Callable[[World, Node], None] | None = None,
         timing_clock: Callable[[], float] | None = None,
         species: SpeciesTable | None = None, hold_after_complete_s: float | None = None,
-        interruptible: bool = False) -> LockstepResult:
+        interruptible: bool = False, direct: bool = False) -> LockstepResult:
     """Fly `scenario` with the companion until its mission is over (DONE and
     landed or holding, or STOPPED) or the time limit. `world_hook(world,
     node)` runs every companion tick, between receiving and ticking (tests
@@ -94,17 +103,28 @@ def fly(scenario, flavor: str | None = None, config: CompanionConfig | None = No
     `interruptible`: Ctrl-C (KeyboardInterrupt, from a hook or the user) ends
     the flight where it is, with the .tlog closed and the partial report
     (`"interrupted": true`) returned; otherwise it propagates (sweeps: an
-    interrupted flight is not a flight to record)."""
+    interrupted flight is not a flight to record). `direct`: the World's
+    messages reach the node without the MAVLink byte round-trip (DirectPipe;
+    the same setpoints and report, several times less decoding; no
+    `record_to`, since no bytes come in to record)."""
+    if direct and record_to is not None:
+        raise ValueError("fly(direct=True) has no bytes to record: record_to needs the byte pipe")
     if species is None:
         species = load_species(config.species_file if config else None)
     world = World.from_scenario(scenario, flavor, species_table=species, epoch_s=EPOCH_S,
                                 param_overrides=param_overrides)
-    world.add_endpoint("companion")
+    world.add_endpoint("companion", direct=translated_message_ids() if direct else None)
     node = Node(companion_config(scenario, config, classic=classic), species, timing_clock)
     recorder = TlogRecorder(record_to) if record_to is not None else None
     bridge = CompanionBridge(node)
-    pipe = world_pipe(world, drop_telemetry, drop_commands=drop_commands)
-    driver = Driver(bridge, [Port("autopilot", pipe, bridge.codec.decode_packets)],
+    pipe: MemoryPipe
+    if direct:
+        direct_pipe = DirectPipe(world, bridge.codec, drop_telemetry, drop_commands=drop_commands)
+        pipe, decode = direct_pipe, direct_pipe.decode
+    else:
+        pipe = world_pipe(world, drop_telemetry, drop_commands=drop_commands)
+        decode = bridge.codec.decode_packets
+    driver = Driver(bridge, [Port("autopilot", pipe, decode)],
                     record=(lambda t, raw, _out: recorder.record(t, raw)) if recorder else None,
                     before_tick=(lambda _now: world_hook(world, node)) if world_hook else None)
     limit = time_limit_s or getattr(scenario, "time_limit_s", None) or 900.0
@@ -160,6 +180,49 @@ def world_pipe(world: World, drop_telemetry: Callable[[float], bool] | None = No
 
     pipe = MemoryPipe(f"sim world ({endpoint})", on_send=send, on_wait=advance)
     return pipe
+
+
+class DirectPipe(MemoryPipe):
+    """A world_pipe whose inbound side carries no bytes: the World hands over
+    each message's payload as packed for the wire (sim.world's direct
+    endpoints), and `decode` builds the message a receiver would decode from
+    it (companion.mavlink.unpack: the same fields, the same float32
+    rounding), skipping framing, CRCs and header parsing. Only the messages
+    the companion translates come (companion.mavlink.inbound). What the
+    companion sends still goes to the World as bytes."""
+
+    def __init__(self, world: World, codec: Codec, drop_telemetry: Callable[[float], bool] | None = None,
+                 endpoint: str = "companion", *, drop_commands: Callable[[float], bool] | None = None) -> None:
+        def advance(timeout_s: float) -> None:
+            for _ in range(max(1, round(timeout_s / world.dt))):
+                world.step()
+            inbound = world.drain_direct(endpoint)
+            if inbound and (drop_telemetry is None or not drop_telemetry(world.now)):
+                self._batches.append(inbound)
+
+        def send(raw: bytes) -> None:
+            if drop_commands is None or not drop_commands(world.now):
+                world.feed(raw, endpoint)
+
+        super().__init__(f"sim world ({endpoint}, direct)", on_send=send, on_wait=advance)
+        self._batches: list[list] = []
+        self._system_id = world.system_id
+        self._codec = codec
+
+    def receive(self) -> list:          # batches of the World's direct items, not bytes
+        batches, self._batches = self._batches, []
+        return batches
+
+    def decode(self, batch: list) -> list[Packet]:
+        out: list[Packet] = []
+        system_id = self._system_id
+        for item in batch:
+            if type(item) is tuple:
+                comp, msg_id, payload = item
+                out.append(Packet(b"", message_from_payload(msg_id, payload, system_id, comp)))
+            else:
+                out.extend(self._codec.decode_packets(item))
+        return out
 
 
 def _settled(world: World) -> bool:

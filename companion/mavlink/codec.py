@@ -55,6 +55,7 @@ from companion.mavlink.outbound import (  # noqa: F401
     setpoint_type_mask,
     statustext,
 )
+from companion.mavlink.unpack import message_from_frame
 
 __all__ = [
     "Codec", "Packet", "Signing",
@@ -187,6 +188,16 @@ class Codec:
             self.stats["unknown"] += 1
             return Packet(frame, None)
         signed = frame[0] == MAGIC_V2 and frame[2] & dialect.MAVLINK_IFLAG_SIGNED
+        if self.signing is None and frame[0] == MAGIC_V2 and not signed and kind == KNOWN:
+            # probe() checked the CRC: skip pymavlink's header parse and second CRC
+            try:
+                msg = message_from_frame(frame)
+            except Exception as err:    # a payload the message class refuses
+                logger.debug("undecodable frame: %s", err)
+                self.stats["malformed"] += 1
+                return None
+            self.stats["packets"] += 1
+            return Packet(frame, msg)
         try:
             msg = self._mav.decode(bytearray(frame))
         except dialect.MAVError as err:

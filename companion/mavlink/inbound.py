@@ -192,6 +192,12 @@ _TRANSLATORS: dict[str, Callable[[Any], Translated]] = {
 }
 
 
+def translated_message_ids() -> frozenset[int]:
+    """The ids `translate` gives a value for; every other message is None to the core."""
+    names = {"ANIMAL_TRACK", *_TRANSLATORS}
+    return frozenset(mid for mid, cls in dialect.mavlink_map.items() if cls.msgname in names)
+
+
 def translate(msg: dialect.MAVLink_message, origin: GeoOrigin | None = None, *,
               received_time_s: float = 0.0) -> Translated | None:
     """Any message -> its value, a Rejected, or None if the core has no use for it."""

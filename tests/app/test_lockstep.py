@@ -1,6 +1,8 @@
 """The lockstep runner (companion.app.lockstep.fly) stopped by Ctrl-C: the
-flight ends where it is, and what it leaves behind is whole."""
+flight ends where it is, and what it leaves behind is whole. Flown direct
+(no MAVLink bytes in), it flies the very flight the byte pipe flies."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -62,3 +64,25 @@ def test_without_interruptible_ctrl_c_propagates_after_closing_the_tlog(tmp_path
     # Then it propagates, and the tlog is closed and readable
     reader = read_tlog(tlog)
     assert any(m.get_type() == "HEARTBEAT" for _, m in reader) and not reader.stats.truncated
+
+
+@pytest.mark.parametrize("flavor", ["px4", "ardupilot"])
+def test_direct_mode_flies_the_same_setpoints_to_the_same_report(flavor):
+    # Given the short survey flown over MAVLink bytes and again direct (no byte round-trip in)
+    def flown(direct):
+        setpoints = []
+        result = fly(load_scenario(SHORT), flavor, direct=direct,
+                     progress=lambda world, node: setpoints.append((world.now, repr(node.last_setpoint))))
+        return setpoints, json.dumps(result.report, sort_keys=True, default=str)
+
+    # Then every setpoint, at every pass, and the judge's whole report are the same
+    bytes_setpoints, bytes_report = flown(direct=False)
+    direct_setpoints, direct_report = flown(direct=True)
+    assert len(bytes_setpoints) > 1000
+    assert direct_setpoints == bytes_setpoints
+    assert direct_report == bytes_report
+
+
+def test_direct_mode_has_no_bytes_to_record(tmp_path):
+    with pytest.raises(ValueError, match="record_to"):
+        fly(load_scenario(SHORT), "px4", direct=True, record_to=tmp_path / "f.tlog")
