@@ -116,6 +116,7 @@ class World:
         self._was_armed = False
         self._failsafes_reported = 0
         self.endpoints: dict[str, Endpoint] = {}
+        self._wanted: frozenset[int] | None = None
         # ANIMAL_TRACK.time_usec is UNIX time (wildlife.xml): the detector's
         # clock is `epoch_s` + sim time, synchronised with whoever shares it.
         self.epoch_s = float(epoch_s)
@@ -159,6 +160,9 @@ class World:
                                         encoders, direct=None if direct is None else [],
                                         wanted=frozenset(direct or ()))
         self.autopilot.add_link(name, profile)
+        eps = self.endpoints.values()
+        self._wanted = (None if any(ep.direct is None for ep in eps)
+                        else frozenset().union(*(ep.wanted for ep in eps)))
 
     def feed(self, data: bytes, from_endpoint: str) -> int:
         """Bytes received from an endpoint, handled now. Returns messages decoded."""
@@ -204,7 +208,10 @@ class World:
         endpoints = self.endpoints
         packed: dict[int, tuple] = {}     # one payload per message object
         payload, payload_of_fields = Framer.payload, Framer.payload_of_fields
+        wanted = self._wanted           # None: a byte endpoint takes every message
         for link, msg in outgoing:
+            if wanted is not None and (msg.cls.id if type(msg) is Fields else msg.get_msgId()) not in wanted:
+                continue                # only direct endpoints, and none wants it: not even packed
             key = id(msg)
             done = packed.get(key)
             if done is None:

@@ -1,7 +1,8 @@
 """One sweep flight: `fly_one(family_path, seed, config_name) -> record`.
 
 Draws the scenario (companion.sweep.generate.draw), flies it in lockstep
-(companion.app.lockstep.fly) with the named planner config, and flattens the
+(companion.app.lockstep.fly, direct: no MAVLink bytes in, the same flight)
+with the named planner config, and flattens the
 SITL judge's report into one JSON-able record (one line of results.jsonl).
 
 Configs: "ours" is configs/default.yaml as shipped; "classic" is the same
@@ -56,7 +57,7 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
     with _quiet_companion_log():
         result = fly(scenario, mapping["flavor"], loaded.config, species=loaded.species, classic=classic,
                      time_limit_s=limit, progress=collect, timing_clock=time.perf_counter,
-                     hold_after_complete_s=HOLD_AFTER_COMPLETE_S)
+                     hold_after_complete_s=HOLD_AFTER_COMPLETE_S, direct=True)
     braking_s = mapping["mission"]["cruise_speed_m_s"] / loaded.config.guidance.max_accel_m_s2
     return flight_record(family.name, seed, config_name, result.report, plan_ms,
                          wall_s=time.perf_counter() - started, braking_s=braking_s)
