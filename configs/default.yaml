@@ -123,8 +123,9 @@ tracks:
   velocity_smoothing_s: 4.0     # a track's velocity: reports averaged over about this long (0: the last report) ...
   velocity_reset_sigmas: 5.0    # ... restarted from a report this many sigmas off the average (a charge, a turn;
                                 # noise passes 3.5 in 0.2 % of reports and made resting animals walkers)
-  roam_window_s: 60.0           # an animal that walked this long without getting far meanders: predicted
-                                # as the area it roamed, not swept along its velocity (0: off)
+  roam_window_s: 0.0            # > 0 (e.g. 60): an animal that walked this long without getting far meanders,
+                                # predicted as the area it roams, not swept along its velocity. Off until a
+                                # sweep has judged it (0: off)
 
 # The survey of the demo scenario (configs/scenarios/default.yaml): a 700 m
 # east-west line at 40 m across an elephant herd's path, then home and land.

@@ -279,7 +279,7 @@ class TracksConfig:
     # ... unless a report differs by this many sigmas (a real change). The test is on a 2-D deviation:
     # noise passes k sigmas in exp(-k^2/2) of reports, 0.2 % at 3.5 (every ~90 s at 5 Hz), 4e-6 at 5.
     velocity_reset_sigmas: float = 5.0
-    roam_window_s: float = 60.0         # history that tells a meandering animal from a walker (0: off; core.roaming)
+    roam_window_s: float = 0.0          # history that tells a meandering animal from a walker (0: off; core.roaming)
 
     def __post_init__(self) -> None:
         _positive("track_timeout_s", self.track_timeout_s)
