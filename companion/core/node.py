@@ -19,6 +19,7 @@ import math
 from collections import Counter
 from collections.abc import Callable
 
+from companion.core.cadence import Cadence
 from companion.core.config import CompanionConfig
 from companion.core.detector_clock import DetectorClocks
 from companion.core.events import NodeEvent
@@ -77,10 +78,9 @@ class Node:
         self.events: list[NodeEvent] = []      # what we said and the autopilot said, for reports
         self._out: list[NodeOutput] = []
         self._next_heartbeat_s = -math.inf
-        self._next_setpoint_s = -math.inf
+        self._cadence = Cadence(config.stream.setpoint_rate_hz)
         self._next_stream_request_s = -math.inf
         self._timers: dict[str, float] = {}
-        self._streaming_since_s: float | None = None
         self._arming_since_s: float | None = None
         self._launch_ned: tuple[float, float, float] | None = None
         self._takeoff_since_s = -math.inf
@@ -214,7 +214,7 @@ class Node:
             return
         if flavor.streams_before_engage:
             self._stream_hold(now)
-            since = self._streaming_since_s
+            since = self._cadence.since_s
             if since is None or now - since < self.config.stream.offboard_warmup_s:
                 return                          # no proof of life yet (telemetry stale)
         if not hb.armed and self._animal_within_standoff(now):
@@ -269,7 +269,7 @@ class Node:
         """Survey (MISSION), then keep station at the last goal (HOLDING, the `hold` final action), or
         keep station until landing is safe (FINISHING): the companion keeps every animal out of reach
         until the very end, so an animal walking at a hovering drone is escaped."""
-        if now < self._next_setpoint_s:
+        if not self._cadence.due(now):
             return
         mission = self.mission
         assert mission is not None                  # set on entering MISSION, kept after
@@ -345,16 +345,9 @@ class Node:
     # ---- helpers ---------------------------------------------------------
     def _stream(self, now: float, setpoint: Setpoint) -> None:
         """Send `setpoint` if one is due (setpoint_rate_hz), whatever else happened."""
-        if now < self._next_setpoint_s:
-            return
-        period = 1.0 / self.config.stream.setpoint_rate_hz
-        # Keep the cadence when ticks are late by less than a period.
-        late = now - self._next_setpoint_s > period
-        self._next_setpoint_s = now + period if late else self._next_setpoint_s + period
-        if self._streaming_since_s is None:
-            self._streaming_since_s = now
-        self.last_setpoint = setpoint
-        self._out.append(setpoint)
+        if self._cadence.take(now):        # core.cadence: late ticks keep the cadence
+            self.last_setpoint = setpoint
+            self._out.append(setpoint)
 
     def _stream_hold(self, now: float) -> None:
         """Proof-of-life setpoints at the current position (PX4 needs them
