@@ -11,6 +11,7 @@ import enum
 from dataclasses import dataclass
 from typing import TypeAlias
 
+from companion.core.protocol import ProtocolIn, ProtocolOut
 from companion.core.state import NedState
 from companion.core.telemetry import (
     Attitude,
@@ -100,7 +101,7 @@ class OwnHeartbeat:
 
 # What the codec's translators (companion.mavlink.inbound) give the node.
 InboundValue: TypeAlias = (AnimalObservation | Heartbeat | NedState | GlobalPosition | Attitude
-                           | ExtendedSysState | GlobalOrigin | HomePosition | CommandAck | StatusText)
+                           | ExtendedSysState | GlobalOrigin | HomePosition | CommandAck | StatusText | ProtocolIn)
 
 # What the node (companion.core.node) gives the bridge to send.
-NodeOutput: TypeAlias = Setpoint | Command | OperatorText | OwnHeartbeat
+NodeOutput: TypeAlias = Setpoint | Command | OperatorText | OwnHeartbeat | ProtocolOut

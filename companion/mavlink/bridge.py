@@ -11,10 +11,12 @@ from collections.abc import Callable
 
 from companion.core.messages import Command, NodeOutput, OperatorText, OwnHeartbeat, Setpoint
 from companion.core.node import Node
+from companion.core.protocol import PROTOCOL_OUT
 from companion.core.telemetry import Rejected
 from companion.mavlink import codec as mav
 from companion.mavlink import dialect
 from companion.mavlink.codec import Codec
+from companion.mavlink.protocol_codec import to_message as protocol_message
 
 log = logging.getLogger(__name__)
 
@@ -63,5 +65,7 @@ class CompanionBridge:
             return mav.statustext(item.text, item.severity)
         if isinstance(item, OwnHeartbeat):
             return mav.heartbeat_onboard_controller(item.system_status)
+        if isinstance(item, PROTOCOL_OUT):      # parameters, fence and rally (core.autopilot_guard)
+            return protocol_message(item, target[0], target[1])
         log.error("node produced %r, which has no MAVLink form", item)
         return None

@@ -33,6 +33,7 @@ from companion.core.telemetry import (
     px4_modes,
 )
 from companion.mavlink import dialect
+from companion.mavlink.protocol_codec import TRANSLATORS as PROTOCOL_TRANSLATORS
 
 MAX_ANIMAL_SPEED_M_S = 40.0         # faster than any land animal (cheetah ~ 30 m/s)
 UNKNOWN_SPECIES = "unknown"          # configs/species.yaml's precautionary row
@@ -189,6 +190,7 @@ _TRANSLATORS: dict[str, Callable[[Any], Translated]] = {
     "HOME_POSITION": home_position_from,
     "COMMAND_ACK": command_ack_from,
     "STATUSTEXT": statustext_from,
+    **PROTOCOL_TRANSLATORS,          # PARAM_VALUE, MISSION_* (companion.mavlink.protocol_codec)
 }
 
 
