@@ -19,12 +19,14 @@ ardupilot.org/dev/docs/copter-commands-in-guided-mode.html, ArduCopter/*.cpp):
 * GUIDED holds the last position target; velocity/acceleration targets stop
   after GUID_TIMEOUT (3 s) (ArduCopter/Parameters.cpp); an invalid target makes
   it stop and hold where it is (GCS_Mavlink.cpp: mode_guided.init(true)).
+* Fences, rally points and OA Dijkstra: sim.autopilot.ardupilot_fence.
 """
 
 from __future__ import annotations
 
 import math
 
+from sim.autopilot.ardupilot_fence import CopterFence
 from sim.autopilot.modes import (
     ACCEPTED,
     FAILED,
@@ -47,7 +49,7 @@ from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
 
 
-class ArduCopterLogic(FlightLogic):
+class ArduCopterLogic(CopterFence, FlightLogic):
     """ArduPilot Copter 4.x behaviour for a companion-driven flight without RC."""
     DISARM_REFUSED = Decision(FAILED, "Disarm: not landed")
     DISARMED_TEXT = "Disarming motors"
@@ -67,6 +69,7 @@ class ArduCopterLogic(FlightLogic):
         self._rtl_phase = "climb"
         self._rtl_phase_since = 0.0
         self._origin_announced = False
+        self._init_fence()
 
     def custom_mode(self) -> int:
         return self.MODE_NUMBERS[self.mode]
@@ -96,6 +99,9 @@ class ArduCopterLogic(FlightLogic):
                 return Decision(FAILED, "PreArm: Need Position Estimate")
             if self.mode not in self.armable_modes:
                 return Decision(FAILED, "Arm: Mode not armable")
+            fence_failure = self.fence_prearm_failure(state)
+            if fence_failure is not None:
+                return Decision(FAILED, fence_failure)
         self._do_arm(now, state)
         self._taking_off = False
         self.guided_target = None
@@ -137,6 +143,9 @@ class ArduCopterLogic(FlightLogic):
         """A SET_POSITION_TARGET_* already turned into LOCAL_NED; None = invalid: stop here."""
         if self.mode != Mode.GUIDED:
             return      # GCS_Mavlink.cpp: "exit if vehicle is not in Guided mode"
+        if target is not None and self.target_outside_fence(target.north_m, target.east_m):
+            self.fence_refused_targets += 1
+            return      # ModeGuided::set_destination: outside the fence, refused (the last target stays)
         self.guided_target = target
         self.guided_target_s = now
 
@@ -154,6 +163,7 @@ class ArduCopterLogic(FlightLogic):
             self._set_home(state)
             self.say(SEVERITY_INFO, "EKF3 IMU0 origin set")
         self._track_landing(now, state)
+        self.check_fence(now, state)
         self._auto_disarm(now, state)
         if not self.armed:
             return None

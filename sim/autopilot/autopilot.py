@@ -27,7 +27,9 @@ from companion.core.frames import GeoOrigin
 from companion.mavlink import dialect as d
 from sim.autopilot.ardupilot import ArduCopterLogic
 from sim.autopilot.commands import CommandHandlers
-from sim.autopilot.modes import FlightLogic
+from sim.autopilot.geofence import Geofence
+from sim.autopilot.mission_server import FENCE, MissionServer
+from sim.autopilot.modes import SEVERITY_WARNING, FlightLogic
 from sim.autopilot.params import ParamStore, params_for
 from sim.autopilot.px4 import Px4Logic
 from sim.autopilot.setpoints import SetpointHandlers
@@ -56,6 +58,7 @@ class Autopilot(StreamScheduler, Telemetry, CommandHandlers, SetpointHandlers):
         self.flavor = flavor
         self.params = params if params is not None else params_for(flavor)
         self.logic: FlightLogic = logic_for(flavor, self.params)
+        self.missions = MissionServer(flavor, on_commit=self._mission_committed)
         self.system_id, self.component_id = system_id, component_id
         self.origin = origin
         self._geo = GeoProjection(origin)
@@ -110,6 +113,10 @@ class Autopilot(StreamScheduler, Telemetry, CommandHandlers, SetpointHandlers):
         self._now = now
         self.state = state
         self.target = self.logic.update(now, state, dt)
+        out, text = self.missions.tick(now)
+        self._out += out
+        if text is not None:
+            self.logic.say(SEVERITY_WARNING, text)
         if self.logic.armed:
             self.consumed_mah += 15.0 * dt / 3.6   # ~15 A hover draw of a 2 kg quad
         self._flush_logic_messages()
@@ -132,6 +139,19 @@ class Autopilot(StreamScheduler, Telemetry, CommandHandlers, SetpointHandlers):
             # home moves on arming; both send HOME_POSITION when it changes
             self._home_sent = logic.home_ned
             self._out.append(Outgoing(None, self._home_position()))
+
+    def _mission_committed(self, mission_type: int) -> None:
+        """A FENCE or RALLY upload (or clear) took effect: the flight logic flies by it."""
+        items = self.missions.stored[mission_type]
+
+        def to_ne(lat_deg: float, lon_deg: float) -> tuple[float, float]:
+            north, east, _ = self.origin.to_ned(lat_deg, lon_deg)
+            return float(north), float(east)
+
+        if mission_type == FENCE:
+            self.logic.fence = Geofence.from_items(items, to_ne, self.logic.fence.version + 1)
+        else:
+            self.logic.rally_ned = [to_ne(i.x * 1e-7, i.y * 1e-7) for i in items]
 
     # ------------------------------------------------------------------ inbound
     def handle(self, msg, now: float, link: str) -> list[Outgoing]:
@@ -157,8 +177,9 @@ class Autopilot(StreamScheduler, Telemetry, CommandHandlers, SetpointHandlers):
         d.MAVLINK_MSG_ID_PARAM_REQUEST_LIST: CommandHandlers._on_param_request_list,
         d.MAVLINK_MSG_ID_PARAM_REQUEST_READ: CommandHandlers._on_param_request_read,
         d.MAVLINK_MSG_ID_PARAM_SET: CommandHandlers._on_param_set,
-        d.MAVLINK_MSG_ID_MISSION_REQUEST_LIST: CommandHandlers._on_mission_request_list,
-        d.MAVLINK_MSG_ID_MISSION_CLEAR_ALL: CommandHandlers._on_mission_clear_all,
-        d.MAVLINK_MSG_ID_MISSION_COUNT: CommandHandlers._on_mission_count,
+        **{mid: CommandHandlers._on_mission for mid in (
+            d.MAVLINK_MSG_ID_MISSION_REQUEST_LIST, d.MAVLINK_MSG_ID_MISSION_CLEAR_ALL, d.MAVLINK_MSG_ID_MISSION_COUNT,
+            d.MAVLINK_MSG_ID_MISSION_ITEM_INT, d.MAVLINK_MSG_ID_MISSION_ITEM, d.MAVLINK_MSG_ID_MISSION_REQUEST_INT,
+            d.MAVLINK_MSG_ID_MISSION_REQUEST, d.MAVLINK_MSG_ID_MISSION_ACK)},
         d.MAVLINK_MSG_ID_TIMESYNC: CommandHandlers._on_timesync,
     }

@@ -11,7 +11,8 @@ the PARAM protocol, the (empty) mission and TIMESYNC.
   must judge modes by HEARTBEAT.
 * PARAM protocol over sim.autopilot.params (PX4 encodes INT32 bytewise in param_value,
   ArduPilot casts: MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE / _C_CAST),
-  an empty mission (MISSION_COUNT 0), TIMESYNC answers, REQUEST_MESSAGE,
+  the FENCE / RALLY mission protocol (sim.autopilot.mission_server; the flight
+  MISSION stays empty), TIMESYNC answers, REQUEST_MESSAGE,
   SET/GET_MESSAGE_INTERVAL, REQUEST_DATA_STREAM (ArduPilot), GET_HOME_POSITION,
   REQUEST_AUTOPILOT_CAPABILITIES.
 
@@ -254,25 +255,16 @@ class CommandHandlers:
         reply = self._param_value(name, link)
         return [Outgoing(None, reply.message)]
 
-    def _on_mission_request_list(self, msg, now, link):
+    def _on_mission(self, msg, now, link):
+        """Every MISSION_* message addressed to us goes to the FENCE / RALLY server
+        (sim.autopilot.mission_server; the plain MISSION type is refused there)."""
         if not self._for_us(msg.target_system, msg.target_component, "mission"):
             return []
-        return [Outgoing(link, d.MAVLink_mission_count_message(
-            msg.get_srcSystem(), msg.get_srcComponent(), 0, msg.mission_type))]
-
-    def _on_mission_clear_all(self, msg, now, link):
-        if not self._for_us(msg.target_system, msg.target_component, "mission"):
-            return []
-        return [Outgoing(link, d.MAVLink_mission_ack_message(
-            msg.get_srcSystem(), msg.get_srcComponent(), d.MAV_MISSION_ACCEPTED, msg.mission_type))]
-
-    def _on_mission_count(self, msg, now, link):
-        if not self._for_us(msg.target_system, msg.target_component, "mission"):
-            return []
-        # Missions are not flown by the stand-in: refuse uploads clearly.
-        result = d.MAV_MISSION_ACCEPTED if msg.count == 0 else d.MAV_MISSION_UNSUPPORTED
-        return [Outgoing(link, d.MAVLink_mission_ack_message(
-            msg.get_srcSystem(), msg.get_srcComponent(), result, msg.mission_type))]
+        handler = {"MISSION_COUNT": self.missions.count, "MISSION_ITEM_INT": self.missions.item,
+                   "MISSION_ITEM": self.missions.item, "MISSION_REQUEST_LIST": self.missions.request_list,
+                   "MISSION_REQUEST_INT": self.missions.request, "MISSION_REQUEST": self.missions.request,
+                   "MISSION_ACK": self.missions.ack, "MISSION_CLEAR_ALL": self.missions.clear_all}[msg.get_type()]
+        return handler(msg, now, link)
 
     def _on_timesync(self, msg, now, link):
         if msg.tc1 != 0:

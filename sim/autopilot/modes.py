@@ -20,6 +20,7 @@ import logging
 import math
 from dataclasses import dataclass
 
+from sim.autopilot.geofence import Geofence
 from sim.autopilot.params import ParamStore
 from sim.physics.control_target import ControlTarget
 from sim.physics.dynamics import QuadState
@@ -143,6 +144,10 @@ class FlightLogic:
         self._hold_target: ControlTarget | None = None
         self._hold_goal: tuple[float, float, float] | None = None
         self._carrot: Carrot | None = None
+        self.fence = Geofence()                          # the uploaded FENCE (sim.autopilot.mission_server)
+        self.rally_ned: list[tuple[float, float]] = []   # the uploaded RALLY points, north/east
+        self._rtl_dest: tuple[float, float] | None = None    # where this RTL goes (return_destination)
+        self._rtl_path: list[tuple[float, float]] = []       # ... and through which points (return_path)
 
     # --- what the autopilot reports -------------------------------------------------
     def estimator_ready(self, now: float) -> bool:
@@ -194,6 +199,8 @@ class FlightLogic:
         self._carrot = Carrot(state.north_m, state.east_m, state.down_m)
         self._rtl_phase = "climb"
         self._rtl_phase_since = self._last_now
+        self._rtl_dest = None
+        self._rtl_path = []
 
     def _do_arm(self, now: float, state: QuadState) -> None:
         self.armed = True
@@ -236,28 +243,60 @@ class FlightLogic:
     def _fly_home(self, now: float, state: QuadState, dt: float, return_alt_m: float,
                   speed_xy: float, speed_up: float, speed_down: float, land_speed: float,
                   loiter_s: float) -> ControlTarget | None:
-        """RTL: climb to the return altitude, fly home, (loiter), descend and land."""
+        """RTL: climb to the return altitude (above home), fly to the destination
+        (`return_destination`: home, or a rally point) along `return_path`, (loiter),
+        descend and land there."""
         home = self.home_ned or (state.north_m, state.east_m, state.down_m)
         carrot = self._carrot
         if self._landed(state) and self.has_taken_off is False and self._rtl_phase == "climb":
             return None   # an RTL on the ground stays on the ground
+        if self._rtl_dest is None:
+            self._rtl_dest = self.return_destination(state)
+        dest = self._rtl_dest
         if self._rtl_phase == "climb":
             goal_down = min(home[2] - return_alt_m, carrot.down_m)
             carrot.advance((carrot.north_m, carrot.east_m, goal_down), 0.0, speed_up, speed_down, dt)
             if abs(state.down_m - goal_down) < 1.0:
                 self._rtl_phase, self._rtl_phase_since = "return", now
                 self._return_down = goal_down
+                self._rtl_path = self.return_path((state.north_m, state.east_m), dest)
         elif self._rtl_phase == "return":
-            carrot.advance((home[0], home[1], self._return_down), speed_xy, speed_up, speed_down, dt)
-            if math.hypot(state.north_m - home[0], state.east_m - home[1]) < ARRIVED_M:
+            if len(self._rtl_path) > 1 and (carrot.north_m, carrot.east_m) == self._rtl_path[0]:
+                self._rtl_path.pop(0)
+            via = self._rtl_path[0] if self._rtl_path else dest
+            carrot.advance((via[0], via[1], self._return_down), speed_xy, speed_up, speed_down, dt)
+            if math.hypot(state.north_m - dest[0], state.east_m - dest[1]) < ARRIVED_M:
                 self._rtl_phase, self._rtl_phase_since = "loiter", now
         elif self._rtl_phase == "loiter":
-            carrot.advance((home[0], home[1], self._return_down), speed_xy, speed_up, speed_down, dt)
+            carrot.advance((dest[0], dest[1], self._return_down), speed_xy, speed_up, speed_down, dt)
             if now - self._rtl_phase_since >= loiter_s:
                 self._rtl_phase, self._rtl_phase_since = "land", now
         if self._rtl_phase == "land":
-            return self._descend(state, dt, home[0], home[1], land_speed, speed_down)
+            return self._descend(state, dt, dest[0], dest[1], land_speed, speed_down)
         return carrot.target(self._hold_target.yaw_rad if self._hold_target else state.yaw_rad)
+
+    def return_destination(self, state: QuadState) -> tuple[float, float]:
+        """Where RTL goes: home (each flavor may choose a rally point instead)."""
+        home = self.home_ned or (state.north_m, state.east_m, state.down_m)
+        return home[0], home[1]
+
+    def return_path(self, start: tuple[float, float], dest: tuple[float, float]) -> list[tuple[float, float]]:
+        """The points RTL flies through to `dest` (straight by default)."""
+        return [dest]
+
+    def nearest_rally_or_home(self, state: QuadState, include_home: bool = True,
+                              limit_m: float = math.inf) -> tuple[float, float]:
+        """The closest rally point (horizontally), or home: when there is none,
+        none within `limit_m`, or home is closer and counts (`include_home`).
+        ArduPilot AP_Rally::calc_best_rally_or_home_location; PX4 RTL_TYPE 0."""
+        home = FlightLogic.return_destination(self, state)
+        here = (state.north_m, state.east_m)
+        best = min(self.rally_ned, key=lambda p: math.dist(p, here), default=None)
+        if best is None or math.dist(best, here) > limit_m:
+            return home
+        if include_home and math.dist(home, here) <= math.dist(best, here):
+            return home
+        return best
 
     def _descend(self, state: QuadState, dt: float, north_m: float, east_m: float,
                  land_speed: float, fast_speed: float) -> ControlTarget:

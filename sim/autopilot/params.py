@@ -6,12 +6,17 @@ sets a parameter on PX4 or ArduPilot finds it here with the same effect:
 * PX4: `PX4/PX4-Autopilot:src/modules/commander/commander_params.c`
   (COM_OF_LOSS_T 1.0 s, COM_OBL_RC_ACT 0 = Position, COM_DISARM_PRFLT 10 s,
   COM_DISARM_LAND 2 s, COM_FAIL_ACT_T 5 s), navigator params (NAV_RCL_ACT 2 =
-  Return, MIS_TAKEOFF_ALT 2.5 m, RTL_RETURN_ALT 60 m, RTL_DESCEND_ALT 30 m),
+  Return, MIS_TAKEOFF_ALT 2.5 m, RTL_RETURN_ALT 60 m, RTL_DESCEND_ALT 30 m,
+  RTL_TYPE 0, GF_ACTION 2 = Hold: geofence_params.yaml),
   mc_pos_control params (MPC_XY_VEL_MAX 12, MPC_Z_VEL_MAX_UP 3, MPC_Z_VEL_MAX_DN 1.5,
   MPC_LAND_SPEED 0.7); docs.px4.io/main/en/advanced_config/parameter_reference.
 * ArduPilot Copter: `ArduPilot/ardupilot:ArduCopter/Parameters.cpp`
   (DISARM_DELAY 10 s, GUID_TIMEOUT 3 s, RTL_ALT 1500 cm, LAND_SPEED 50 cm/s,
-  WPNAV_SPEED 1000 cm/s, WPNAV_SPEED_UP 250 cm/s, WPNAV_SPEED_DN 150 cm/s).
+  WPNAV_SPEED 1000 cm/s, WPNAV_SPEED_UP 250 cm/s, WPNAV_SPEED_DN 150 cm/s,
+  FS_GCS_ENABLE 0), libraries/AC_Fence/AC_Fence.cpp (FENCE_ENABLE 0, FENCE_TYPE 7,
+  FENCE_ACTION 1, FENCE_ALT_MAX 100 m, FENCE_RADIUS 300 m, FENCE_MARGIN 2 m),
+  libraries/AC_Avoidance/AP_OAPathPlanner.cpp (OA_TYPE 0, OA_MARGIN_MAX 5 m),
+  libraries/AP_Rally/AP_Rally.cpp (RALLY_LIMIT_KM 0.3, RALLY_INCL_HOME 1).
 
 `SIM_*` parameters belong to the stand-in itself (how fast its estimator
 settles, which documented quirks to emulate); real autopilots do not have them.
@@ -62,6 +67,10 @@ PX4_PARAMS: tuple[ParamSpec, ...] = (
     _f("RTL_RETURN_ALT", 60.0, 0.0, 150.0, "return altitude above home, m"),
     _f("RTL_DESCEND_ALT", 30.0, 2.0, 500.0, "RTL: slow descent below this altitude, m"),
     _f("RTL_LAND_DELAY", 0.0, -1.0, 300.0, "RTL: hover at descend altitude before landing, s"),
+    _i("RTL_TYPE", 0, 0, 3, "return type: 0 closest of home and the rally (safe) points, direct "
+       "(docs.px4.io flight_modes_mc/return; 1-3 are not flown by the stand-in)"),
+    _i("GF_ACTION", 2, 0, 5, "geofence breach action: 0 None 1 Warning 2 Hold 3 Return 4 Terminate 5 Land "
+       "(navigator/geofence_params, default Hold since v1.14)"),
     _f("MPC_XY_VEL_MAX", 12.0, 0.0, 20.0, "max horizontal speed, m/s"),
     _f("MPC_XY_CRUISE", 5.0, 3.0, 20.0, "auto-mode horizontal speed, m/s"),
     _f("MPC_Z_VEL_MAX_UP", 3.0, 0.5, 8.0, "max climb rate, m/s"),
@@ -93,6 +102,23 @@ ARDUPILOT_PARAMS: tuple[ParamSpec, ...] = (
     _f("PILOT_SPEED_UP", 250.0, 50.0, 500.0, "pilot climb rate, cm/s"),
     _f("PILOT_SPEED_DN", 0.0, 0.0, 500.0, "pilot descent rate, cm/s (0 = PILOT_SPEED_UP)"),
     _i("SYSID_THISMAV", 1, 1, 255, "MAVLink system id"),
+    _i("SYSID_MYGCS", 255, 1, 255, "the GCS whose HEARTBEATs the GCS failsafe watches"),
+    _i("FS_GCS_ENABLE", 0, 0, 7, "GCS failsafe: 0 off 1 RTL 3 SmartRTL/RTL 4 SmartRTL/Land 5 Land 7 Brake/Land "
+       "(not flown by the stand-in)"),
+    _i("FENCE_ENABLE", 0, 0, 1, "fence on (libraries/AC_Fence/AC_Fence.cpp)"),
+    _i("FENCE_TYPE", 7, 0, 15, "bitmask: 1 max altitude, 2 circle about home, 4 inclusion/exclusion "
+       "circles and polygons, 8 min altitude"),
+    _i("FENCE_ACTION", 1, 0, 5, "breach: 0 report 1 RTL or Land 2 Land 3 SmartRTL/RTL/Land 4 Brake or Land "
+       "5 SmartRTL or Land"),
+    _f("FENCE_ALT_MAX", 100.0, 10.0, 1000.0, "max altitude fence above home, m"),
+    _f("FENCE_RADIUS", 300.0, 30.0, 10000.0, "circle fence about home, m"),
+    _f("FENCE_MARGIN", 2.0, 1.0, 10.0, "distance to keep from a fence, m"),
+    _i("OA_TYPE", 0, 0, 3, "path planning: 0 off 1 BendyRuler 2 Dijkstra 3 both; read at boot "
+       "(AP_OAPathPlanner::init), a change needs a reboot: 'PreArm: Dijkstra OA requires reboot'"),
+    _f("OA_MARGIN_MAX", 5.0, 0.1, 100.0, "OA: distance to keep from fences and stay-out zones, m"),
+    _f("RALLY_LIMIT_KM", 0.3, 0.0, 100.0, "rally points farther than this are ignored when home is closer, km "
+       "(0: always the closest; libraries/AP_Rally/AP_Rally.cpp, Copter default 0.3)"),
+    _i("RALLY_INCL_HOME", 1, 0, 1, "home counts as a rally point for RTL"),
     _f("SIM_EKF_READY_T", 5.0, 0.0, 120.0,
        "stand-in: seconds after boot until the EKF origin is set (real SITL ~40 s)"),
 )

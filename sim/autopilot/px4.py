@@ -28,7 +28,18 @@ PX4 (docs.px4.io/main/en/flight_modes/offboard.md, .../config/safety.md,
   for Hold only once airborne (Commander.cpp: isArmed() && !landed &&
   mission_result.finished), so a vehicle left on the ground stays in Takeoff
   until COM_DISARM_PRFLT disarms it (PX4 v1.17 SIH: acked, no climb, disarmed).
-* RTL climbs to RTL_RETURN_ALT, flies home, lands, disarms.
+* RTL (RTL_TYPE 0, docs.px4.io flight_modes_mc/return) climbs to RTL_RETURN_ALT,
+  flies straight to the closest of home and the uploaded rally ("safe") points,
+  lands, disarms. No routing around the geofence (PX4 main's RTLPlanner
+  geofence avoidance, CONFIG_NAVIGATOR_GEOFENCE_AVOIDANCE, is not modelled):
+  the geofence action catches a breach on the way.
+* Geofence (navigator_main.cpp geofence_breach_check, every 200 ms, GF_PREDICT
+  off): inside an uploaded exclusion zone is a breach, and GF_ACTION runs
+  (0 none, 1 warning, 2 Hold, 3 Return, 4 Terminate, 5 Land) as a failsafe
+  that cannot be deferred (failsafe.cpp fromGfActParam) -- once per breach;
+  a mode change clears it. The failsafe framework keeps the most severe
+  active action (Hold < Return < Land < Terminate), so a breach during a
+  failsafe Return does not stop it; during a Return the user chose, it does.
 """
 
 from __future__ import annotations
@@ -72,6 +83,9 @@ class Px4Logic(FlightLogic):
     OBL_ACTIONS = {0: Mode.POSCTL, 1: Mode.ALTCTL, 2: Mode.MANUAL, 3: Mode.RTL, 4: Mode.LAND,
                    5: Mode.HOLD, 6: "terminate", 7: "disarm"}
     RCL_ACTIONS = {0: Mode.HOLD, 1: Mode.HOLD, 2: Mode.RTL, 3: Mode.LAND, 5: "terminate", 6: "disarm"}
+    GF_ACTIONS = {0: None, 1: "warn", 2: Mode.HOLD, 3: Mode.RTL, 4: "terminate", 5: Mode.LAND}
+    SEVERITY = {Mode.HOLD: 1, Mode.RTL: 2, Mode.LAND: 3, "disarm": 4, "terminate": 5}   # failsafe.h Action order
+    FENCE_CHECK_S = 0.2             # navigator GEOFENCE_CHECK_INTERVAL_US
 
     def __init__(self, params: ParamStore):
         super().__init__(params, Mode.HOLD)
@@ -83,6 +97,9 @@ class Px4Logic(FlightLogic):
         self._rtl_phase = "climb"
         self._rtl_phase_since = 0.0
         self.terminated = False
+        self._failsafe_mode: Mode | None = None      # the mode a failsafe put us in (until a mode change)
+        self._fence_breached = False
+        self._next_fence_check_s = 0.0
 
     @staticmethod
     def pack_custom_mode(main: int, sub: int) -> int:
@@ -151,6 +168,7 @@ class Px4Logic(FlightLogic):
                 return Decision(TEMPORARILY_REJECTED,
                                 "Switching to Offboard is currently not possible: stream too short")
         self._switch(now, state, mode)
+        self._failsafe_mode = None          # the user's mode now
         return Decision(ACCEPTED)
 
     def takeoff(self, now: float, state: QuadState, altitude_amsl_m: float,
@@ -214,6 +232,7 @@ class Px4Logic(FlightLogic):
             self._do_disarm(now, "Flight termination")
         else:
             self._switch(now, state, action)
+            self._failsafe_mode = action
 
     # --- the periodic update -----------------------------------------------------------
     def update(self, now: float, state: QuadState, dt: float) -> ControlTarget | None:
@@ -224,10 +243,31 @@ class Px4Logic(FlightLogic):
         if self.mode == Mode.OFFBOARD and not self.offboard_signal(now):
             self._trigger_failsafe(now, state, "offboard control lost",
                                    self._resolve_offboard_loss_action())
+        if now >= self._next_fence_check_s:
+            self._next_fence_check_s = now + self.FENCE_CHECK_S
+            self._check_geofence(now, state)
         self._auto_disarm(now, state)
         if not self.armed:
             return None
         return self._fly(now, state, dt)
+
+    def _check_geofence(self, now: float, state: QuadState) -> None:
+        breached = self.armed and not self._landed(state) and self.fence.breach_m(state.north_m, state.east_m) > 0
+        new, self._fence_breached = breached and not self._fence_breached, breached
+        action = self.GF_ACTIONS.get(int(self.params["GF_ACTION"]), "warn")
+        if not new or action is None:
+            return
+        if action == "warn":
+            self.say(SEVERITY_CRITICAL, "Geofence violated")
+            return
+        current = self._failsafe_mode if self._failsafe_mode == self.mode else None
+        if current is not None and self.SEVERITY.get(current, 0) >= self.SEVERITY[action]:
+            self.say(SEVERITY_CRITICAL, "Geofence violated")      # a more severe failsafe stays in charge
+            return
+        self._trigger_failsafe(now, state, "geofence breached", action)
+
+    def return_destination(self, state: QuadState) -> tuple[float, float]:
+        return self.nearest_rally_or_home(state)            # RTL_TYPE 0: home or the closest safe point
 
     def _auto_disarm(self, now: float, state: QuadState) -> None:
         if not self.armed or self.landed_since_s is None:
