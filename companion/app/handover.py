@@ -24,7 +24,7 @@ from companion.app.lockstep import COMPANION_TICK_S, companion_time, fly, world_
 from companion.core.config import CompanionConfig
 from companion.core.node import Node
 from companion.mavlink.bridge import CompanionBridge
-from companion.mavlink.driver import Driver, Port
+from companion.mavlink.driver import HAND_BACK_S, Driver, Port
 from sim.judge import SINK_RATE_LIMIT_M_S
 from sim.world import World
 
@@ -54,14 +54,18 @@ class HandoverOutcome:
 
 
 def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None, *, stop_at_s: float,
-                    how: str, fly_on_s: float = 300.0) -> HandoverOutcome:
+                    how: str, fly_on_s: float = 300.0, param_overrides: dict[str, float] | None = None,
+                    world_hook=None) -> HandoverOutcome:
+    """`world_hook(world)` runs every physics step after the stop (a test's pilot or GCS)."""
     if how not in HOW:
         raise ValueError(f"how must be one of {HOW}, got {how!r}")
-    result = fly(scenario, flavor, config, time_limit_s=stop_at_s)
+    result = fly(scenario, flavor, config, time_limit_s=stop_at_s, param_overrides=param_overrides)
     world, driver = result.world, result.driver
     phase = result.node.phase.value
     if how == "term" and driver is not None:
         driver.shutdown(companion_time(world.now))     # what the daemon sends on its way out
+        tick_s = max(1, round(COMPANION_TICK_S / world.dt)) * world.dt
+        driver.finish(lambda: companion_time(world.now), wait_s=tick_s, timeout_s=HAND_BACK_S)   # as the daemon
     before = len(world.judge.disturbances())
     down_at_stop = world.state.down_m
     caution_m = world.judge.caution_radii_m
@@ -70,6 +74,8 @@ def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None
     while world.now < end - 1e-9:
         world.step()
         world.drain()                                  # nobody listens any more
+        if world_hook is not None:
+            world_hook(world)
         state = world.state
         if state.v_down_m_s > SINK_RATE_LIMIT_M_S and _in_ring(world, caution_m):
             sinking_s += world.dt

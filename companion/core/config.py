@@ -20,6 +20,7 @@ Sections (units are in the names):
 * ``tracks``    track timeout, plausible speeds, material-change thresholds.
 * ``mission``   take-off altitude, survey waypoints, final action.
 * ``recording`` where the .tlog goes.
+* ``autopilot_guard`` the autopilot's own failsafes set for a silent companion (core.guard_config).
 
 companion.core.mission_check checks the mission against the geofence (every
 config file read) and that there is one to fly (before a flight).
@@ -43,6 +44,7 @@ from typing import Any, Literal
 from companion.core.connection import parse_connection
 from companion.core.dataclass_mapping import build_dataclass
 from companion.core.errors import InvalidInput, LinkError
+from companion.core.guard_config import AutopilotGuardConfig
 from companion.core.value_checks import component_id as _component_id
 from companion.core.value_checks import non_negative as _non_negative
 from companion.core.value_checks import positive as _positive
@@ -371,6 +373,7 @@ class CompanionConfig:
     tracks: TracksConfig = field(default_factory=TracksConfig)
     mission: MissionConfig = field(default_factory=MissionConfig)
     recording: RecordingConfig = field(default_factory=RecordingConfig)
+    autopilot_guard: AutopilotGuardConfig = field(default_factory=AutopilotGuardConfig)
 
     def __post_init__(self) -> None:
         speed = self.mission.cruise_speed_m_s

@@ -8,7 +8,8 @@ Values in are the codec's translations (companion.core.telemetry,
 companion.core.messages.AnimalObservation); values out are turned into MAVLink by
 companion.mavlink.bridge. No clock, no sockets: the daemon (wall clock),
 replay (the log's clock) and lockstep tests (the sim's clock) drive it alike.
-Phases of a flight: companion.core.phase; a start with the vehicle armed: companion.core.resume.
+Phases of a flight: companion.core.phase; a start with the vehicle armed: companion.core.resume;
+the autopilot's own failsafes, set for a silent companion: companion.core.guard.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from companion.core.detector_clock import DetectorClocks
 from companion.core.events import NodeEvent
 from companion.core.flavor import Flavor, flavor_for
 from companion.core.frames import GeoOrigin
+from companion.core.guard import AutopilotGuard
 from companion.core.messages import (
     AnimalObservation,
     Command,
@@ -37,6 +39,7 @@ from companion.core.messages import (
 from companion.core.mission import Goal, MissionProgress, resolve_goals
 from companion.core.navigator import Navigator, NavStep
 from companion.core.phase import COMMANDING, Phase
+from companion.core.rejections import note_rejected
 from companion.core.resume import armed_at_start_text, resumed_goals
 from companion.core.safety import Action, Reason, decision_for
 from companion.core.species import SpeciesTable
@@ -64,6 +67,7 @@ class Node:
         self.config = config
         self.tracks = TrackTable(config.tracks)
         self.navigator = Navigator(config, species, timing_clock)
+        self.guard = AutopilotGuard(config, species)
         self.phase = Phase.WAIT_AUTOPILOT
         self.flavor: Flavor | None = None
         self.autopilot: tuple[int, int] | None = None
@@ -122,14 +126,12 @@ class Node:
         elif isinstance(value, StatusText):
             log.info("autopilot says: %s", value.text)
             self.events.append(NodeEvent(now, value.text, None, self.position, now - self.position_received_s, True))
+        else:
+            self.guard.handle(value, now)           # PARAM_VALUE, MISSION_* (the rest it ignores)
 
     def handle_rejected(self, kind: str, reason: str, now: float) -> None:
-        """The codec rejected a message (bad values): count it by type, carry
-        on; the log says so once per type every 10 s, not per packet."""
-        self.counters[f"rejected_{kind}"] += 1
-        if now >= self._timers.get(f"log_rejected_{kind}", -math.inf):
-            log.warning("rejected %s: %s (%d so far)", kind, reason, self.counters[f"rejected_{kind}"])
-            self._timers[f"log_rejected_{kind}"] = now + 10.0
+        """The codec rejected a message (bad values): counted by type, logged once per type every 10 s."""
+        note_rejected(self.counters, self._timers, kind, reason, now)
 
     def _handle_heartbeat(self, hb: Heartbeat, now: float) -> None:
         source = (hb.system_id, hb.component_id)
@@ -170,6 +172,7 @@ class Node:
         if now >= self._next_heartbeat_s:
             self._out.append(OwnHeartbeat(MAV_STATE_ACTIVE if self.phase in COMMANDING else MAV_STATE_STANDBY))
             self._next_heartbeat_s = now + 1.0 / self.config.link.heartbeat_hz
+        self._out += self.guard.tick(now, self, self._say)
         if self.phase is Phase.WAIT_POSITION:
             self._wait_position(now)
         if self.phase is Phase.WAIT_PILOT:
@@ -217,6 +220,7 @@ class Node:
             since = self._cadence.since_s
             if since is None or now - since < self.config.stream.offboard_warmup_s:
                 return                          # no proof of life yet (telemetry stale)
+        if not self.guard.settled(now): return  # the autopilot's failsafes set first (core.guard)
         if not hb.armed and self._animal_within_standoff(now):
             return                              # climbs happen away from animals
         if not flavor.in_command_mode(hb):
@@ -307,6 +311,7 @@ class Node:
         flavor, hb = self._bound()
         if flavor.in_final_mode(hb, "land"):
             self.phase = Phase.DONE
+            self.guard.restore(now)                 # the end of the mission: a clean hand-back
             return
         if self._telemetry_fresh(now) and not self._animal_within_standoff(now):
             self._command(now, "final", flavor.final("land"))
@@ -337,8 +342,10 @@ class Node:
                                             self.tracks, goal)
 
     def shutdown(self, now: float) -> list[NodeOutput]:
-        """The daemon is stopping: stop commanding, hand the vehicle to its hold (safety.HAND_OVERS), tell the operator."""
+        """The daemon is stopping: stop commanding, hand the vehicle to its hold (safety.HAND_OVERS), tell the
+        operator, put back what the guard changed (the shell keeps ticking while `guard.busy`)."""
         self._stop(now, Reason.SHUTTING_DOWN)
+        self.guard.restore(now)
         out, self._out = self._out, []
         return out
 

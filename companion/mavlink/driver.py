@@ -32,6 +32,7 @@ from companion.mavlink.codec import Packet
 from companion.mavlink.transport import Transport
 
 PacketSink = Callable[[float, bytes, bool], None]     # (now, raw packet, outgoing)
+HAND_BACK_S = 5.0       # on the way out, the shells wait at most this long for the guard's hand-back (`finish`)
 Contain = Callable[[str, Exception], None]            # (stage, error): count and log, carry on
 
 
@@ -141,6 +142,16 @@ class Driver:
             if self.contain is None:
                 raise
             self.contain("shutdown", exc)
+
+    def finish(self, clock: Callable[[], float], *, wait_s: float, timeout_s: float) -> bool:
+        """After `shutdown`: keep passing (receive, tick) while the node hands back what
+        its guard changed (node.guard.busy: parameters, fence, rally points), at most
+        `timeout_s` of `clock`. True if the hand-back finished."""
+        start = clock()
+        if self.node.guard.busy:
+            self.run(clock, wait_s=wait_s, wait_first=True,
+                     done=lambda: not self.node.guard.busy or clock() - start >= timeout_s)
+        return not self.node.guard.busy
 
     def close(self) -> None:
         for port in self.ports:

@@ -56,7 +56,7 @@ from companion.core.node import Node, Phase
 from companion.core.species import SpeciesTable
 from companion.mavlink.bridge import CompanionBridge
 from companion.mavlink.codec import Codec, Signing
-from companion.mavlink.driver import Driver, Port
+from companion.mavlink.driver import HAND_BACK_S, Driver, Port
 from companion.mavlink.link import Link
 from companion.mavlink.recorder import TlogRecorder
 from companion.mavlink.transport import Transport
@@ -313,6 +313,8 @@ class Daemon:
             return
         self._closed = True
         self.driver.shutdown(self._begin_pass())      # a failure is contained: still close below
+        if not self.driver.finish(self._begin_pass, wait_s=TICK_S / max(1.0, self.speed), timeout_s=HAND_BACK_S):
+            log.warning("autopilot guard: hand-back not finished after %.0f s (see the counters)", HAND_BACK_S)
         self.driver.close()
         if self._syncer is not None:
             self._syncer.stop()
