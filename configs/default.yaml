@@ -5,7 +5,7 @@
 # Every key is optional: a key left out takes the code's default, which is the
 # value shown here except in the mission section and tracks.species_max_speed_m_s
 # (the demo's values; the code's mission defaults: no waypoints, hold, wait for
-# the pilot). An empty file is therefore a config with no mission: it loads
+# the pilot) and autopilot_guard.enabled (off in the code). An empty file is therefore a config with no mission: it loads
 # (companion replay / plan read its tables), but `companion run` and `demo`
 # refuse it before anything flies ("mission.waypoints: no mission waypoints").
 # Every waypoint must lie inside guidance.geofence, its altitude within
@@ -149,3 +149,29 @@ recording:
   enabled: true
   log_dir: logs                 # one .tlog per run (--log-dir overrides)
   flush_interval_s: 0.5         # at most 1 s: a crash loses under a second
+
+# The autopilot's own failsafes, set while the companion flies so that a
+# companion that dies silently (SIGKILL, power, a hang) leaves a vehicle that
+# keeps out of every keep-out without it (companion.core.autopilot_guard is
+# the per-flavor table; README "MAVLink contract" lists every write). Every
+# parameter is read first and put back, and the fence and rally points the
+# vehicle had are restored, on a clean hand-back (SIGTERM / SIGINT, the end of
+# the mission). A refused write or transfer is reported (STATUSTEXT, log,
+# counter), never fatal. Arming waits for the setup (at most setup_timeout_s).
+autopilot_guard:
+  enabled: true
+  loss_action: true             # PX4: COM_OBL_RC_ACT and NAV_RCL_ACT = Hold (a silent companion: hold, not Return)
+  return_altitude: true         # RTL_RETURN_ALT / RTL_ALT above the lid of every species seen that may be overflown
+  fence: true                   # keep-outs as exclusion zones; PX4 GF_ACTION Hold, ArduPilot FENCE_* Brake or Land
+  rally: true                   # rally points at mission waypoints beyond every caution ring
+  fence_margin_m: 5.0           # added to each keep-out radius in the fence
+  move_threshold_m: 5.0         # a zone that moved or grew this much is uploaded again ...
+  min_upload_interval_s: 3.0    # ... at most this often (static zones ride along unchanged)
+  vehicle_clearance_m: 15.0     # no fence edge nearer the vehicle than this (a breach hands it to the autopilot)
+  max_fence_circles: 20
+  return_alt_margin_m: 5.0      # the return flies this far above the highest lid it may cross
+  max_return_alt_m: 120.0       # never higher (above home); a lid above this goes into the fence instead
+  rally_clearance_m: 20.0       # rally points this far beyond every caution ring and the climb/descent stand-off
+  max_rally_points: 4
+  setup_timeout_s: 15.0         # arming waits at most this long for the setup
+  update_period_s: 1.0          # in flight: zones, rally points, return altitude looked at this often

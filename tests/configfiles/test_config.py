@@ -87,6 +87,12 @@ def test_a_typo_is_named_with_the_file_and_the_dotted_key(tmp_path, text, key):
     ("link:\n  detector_component_ids: [100, 0]\n", "link.detector_component_ids", "1..255"),
     ("tracks:\n  species_max_speed_m_s: {elephant: -1}\n", "tracks.species_max_speed_m_s.elephant", "> 0"),
     ("recording:\n  flush_interval_s: 5\n", "recording.flush_interval_s", "second"),
+    ("autopilot_guard:\n  enabled: yes please\n", "autopilot_guard.enabled", "true or false"),
+    ("autopilot_guard:\n  fence_margin_m: -1\n", "autopilot_guard.fence_margin_m", ">= 0"),
+    ("autopilot_guard:\n  max_return_alt_m: 0\n", "autopilot_guard.max_return_alt_m", "> 0"),
+    ("autopilot_guard:\n  max_rally_points: 9\n", "autopilot_guard.max_rally_points", "PX4 stores 8"),
+    ("autopilot_guard:\n  max_fence_circles: 0\n", "autopilot_guard.max_fence_circles", "1..40"),
+    ("autopilot_guard:\n  fence_marjin_m: 1\n", "autopilot_guard.fence_marjin_m", "unknown key"),
     ("planner: 3\n", "planner", "mapping"),
     ("- 1\n- 2\n", "", "mapping"),
 ])
@@ -142,11 +148,14 @@ def test_shipped_default_config_lists_every_key_and_loads():
     load_config(DEFAULT)
 
 
-def test_shipped_default_config_has_the_code_defaults_apart_from_its_mission_and_speed_caps():
+def test_shipped_default_config_has_the_code_defaults_apart_from_its_mission_speed_caps_and_guard():
     shipped = load_config(DEFAULT).config
-    # as configs/default.yaml's header says: the mission and tracks.species_max_speed_m_s, nothing else
+    # as configs/default.yaml's header says: the mission, tracks.species_max_speed_m_s and
+    # autopilot_guard.enabled (on as shipped, off in the code), nothing else
     tracks = replace(shipped.tracks, species_max_speed_m_s={})
-    assert replace(shipped, mission=MissionConfig(), tracks=tracks) == CompanionConfig()
+    guard = replace(shipped.autopilot_guard, enabled=False)
+    assert shipped.autopilot_guard.enabled
+    assert replace(shipped, mission=MissionConfig(), tracks=tracks, autopilot_guard=guard) == CompanionConfig()
 
 
 def test_shipped_mission_is_the_demo_scenario_survey():
