@@ -7,7 +7,9 @@ The companion flies `scenario` until `stop_at_s` of sim time, then stops
 as `how` says: `term` is a clean stop (SIGTERM, SIGINT, the end of a `hold`
 mission, a fatal error: the daemon's shutdown, which hands the vehicle over
 per companion.core.safety.HAND_OVERS); `kill` is SIGKILL, the companion
-simply falls silent. The world then flies on alone for `fly_on_s` (the
+simply falls silent. A `term` waits (Driver.finish, at most HAND_BACK_S) for
+the companion's guard to put back the parameters, fence and rally points it
+changed, as the daemon does. The world then flies on alone for `fly_on_s` (the
 animals keep walking, the autopilot's own modes and failsafes act) and the
 outcome says what came of it, by ground truth: disturbances and descents
 inside a caution ring after the stop, and where and how the vehicle ended.
@@ -16,6 +18,7 @@ inside a caution ring after the stop, and where and how the vehicle ended.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -54,12 +57,13 @@ class HandoverOutcome:
 
 
 def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None, *, stop_at_s: float,
-                    how: str, fly_on_s: float = 300.0, param_overrides: dict[str, float] | None = None,
-                    world_hook=None) -> HandoverOutcome:
-    """`world_hook(world)` runs every physics step after the stop (a test's pilot or GCS)."""
+                    how: str, fly_on_s: float = 300.0, after_stop: Callable[[World], None] | None = None,
+                    **fly_options) -> HandoverOutcome:
+    """`after_stop(world)` runs every physics step once the companion is gone (a test's
+    pilot or GCS); `fly_options` go to companion.app.lockstep.fly (param_overrides, world_hook, ...)."""
     if how not in HOW:
         raise ValueError(f"how must be one of {HOW}, got {how!r}")
-    result = fly(scenario, flavor, config, time_limit_s=stop_at_s, param_overrides=param_overrides)
+    result = fly(scenario, flavor, config, time_limit_s=stop_at_s, **fly_options)
     world, driver = result.world, result.driver
     phase = result.node.phase.value
     if how == "term" and driver is not None:
@@ -74,8 +78,8 @@ def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None
     while world.now < end - 1e-9:
         world.step()
         world.drain()                                  # nobody listens any more
-        if world_hook is not None:
-            world_hook(world)
+        if after_stop is not None:
+            after_stop(world)
         state = world.state
         if state.v_down_m_s > SINK_RATE_LIMIT_M_S and _in_ring(world, caution_m):
             sinking_s += world.dt
