@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from companion.core.param_client import ParamClient, decode, encode
+from companion.core.param_client import ParamClient, ParamReport, decode, encode
 from companion.core.protocol import PARAM_TYPE_INT32, PARAM_TYPE_REAL32, ParamRead, ParamSet, ParamValue
 
 
@@ -177,3 +177,15 @@ def test_an_ardupilot_int_is_sent_as_a_plain_float():
         t += 0.05
     assert ParamSet("FENCE_ENABLE", 1.0, PARAM_TYPE_INT32) in sent
     assert autopilot.params["FENCE_ENABLE"] == (1.0, PARAM_TYPE_INT32) and math.isclose(client.value("FENCE_ENABLE"), 1)
+
+
+def test_a_restore_the_autopilot_refuses_is_reported_with_the_value_it_kept():
+    autopilot = FakeAutopilot(PX4)
+    client = ParamClient(bytewise=True, retries=2)
+    client.want("COM_OBL_RC_ACT", 5)
+    t = run(client, autopilot)
+    autopilot.refuse.add("COM_OBL_RC_ACT")
+    client.restore()
+    run(client, autopilot, t, t + 5)
+    assert client.reports[-1] == ParamReport("COM_OBL_RC_ACT", "restore_failed", 5, 0)
+    assert not client.busy
