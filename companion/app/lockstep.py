@@ -182,6 +182,7 @@ def flight_report(world: World, node: Node, *, interrupted: bool = False) -> dic
         "plans": node.navigator.plans_made,
         "decision_changes": node.navigator.decision_changes,
         "counters": dict(node.counters),
+        "guard": {"state": node.guard.state, "counters": dict(node.guard.counters)},   # core.guard
         "track_rejections": node.tracks.rejections,
         "events": [event_record(e, EPOCH_S, EPOCH_S) for e in node.events],
         "keepout_emergencies": [[round(a - EPOCH_S, 3), round(b - EPOCH_S, 3)]

@@ -22,6 +22,9 @@ companion.core.fence_plan's (fence, rally points). The sequence:
 3. `restore`: every parameter back to its original, the fence and rally
    points back to what was there (cleared if nothing was).
 
+With `planner.classic` (the paper's n = 0 A*, which flies through keep-outs
+on purpose, for the comparison) no fence is written.
+
 Nothing here stops the mission: a refused or unknown parameter, a refused
 or failed transfer is said to the operator (STATUSTEXT), logged, counted
 (`counters`), and the rest goes on.
@@ -29,6 +32,7 @@ or failed transfer is said to the operator (STATUSTEXT), logged, counted
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections import Counter
@@ -79,7 +83,10 @@ class GuardHost(Protocol):
 
 class AutopilotGuard:
     def __init__(self, config: CompanionConfig, species: SpeciesTable) -> None:
-        self.config, self.cfg, self.species = config, config.autopilot_guard, species
+        self.config, self.species = config, species
+        # classic A* (the paper's n = 0 comparison) flies through keep-outs on purpose: no fence to stop it
+        self.cfg = dataclasses.replace(config.autopilot_guard, fence=config.autopilot_guard.fence
+                                       and not config.planner.classic)
         self.state = "waiting" if self.cfg.enabled else "off"    # -> setup -> flying -> restoring -> done
         self.counters: Counter[str] = Counter()
         self.params = ParamClient(bytewise=True)
