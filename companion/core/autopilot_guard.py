@@ -26,7 +26,10 @@ PX4 (v1.14-v1.17):
 * RTL_TYPE = 0: Return goes to the closest of home and the rally ("safe")
   points, direct (docs.px4.io flight_modes_mc/return), so our rally points count.
 * RTL_RETURN_ALT (m above home): raised above the lid of every species seen
-  that may be overflown (return_altitude_m), never lowered.
+  that may be overflown (return_altitude_m), never lowered; RTL_CONE_ANG = 0:
+  the default 45 deg cone above the destination cuts the climb to the distance
+  from it (navigator rtl.cpp calculate_return_alt_from_cone_half_angle), so a
+  return that starts 50 m from home would cross at 50 m, under a gull's lid.
 
 ArduPilot Copter (4.x):
 * Companion loss: nothing to write. GUIDED holds the last position target
@@ -84,6 +87,7 @@ TABLE: dict[str, tuple[GuardParam, ...]] = {
         GuardParam("GF_ACTION", 2, "fence"),
         GuardParam("RTL_TYPE", 0, "rally"),
         GuardParam("RTL_RETURN_ALT", None, "return_altitude", "return_alt"),
+        GuardParam("RTL_CONE_ANG", 0, "return_altitude"),
     ),
     "ardupilot": (
         GuardParam("FENCE_TYPE", None, "fence", "fence_type"),

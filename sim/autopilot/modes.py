@@ -254,7 +254,7 @@ class FlightLogic:
             self._rtl_dest = self.return_destination(state)
         dest = self._rtl_dest
         if self._rtl_phase == "climb":
-            goal_down = min(home[2] - return_alt_m, carrot.down_m)
+            goal_down = min(home[2] - self.return_altitude_m(state, return_alt_m, dest), carrot.down_m)
             carrot.advance((carrot.north_m, carrot.east_m, goal_down), 0.0, speed_up, speed_down, dt)
             if abs(state.down_m - goal_down) < 1.0:
                 self._rtl_phase, self._rtl_phase_since = "return", now
@@ -279,6 +279,10 @@ class FlightLogic:
         """Where RTL goes: home (each flavor may choose a rally point instead)."""
         home = self.home_ned or (state.north_m, state.east_m, state.down_m)
         return home[0], home[1]
+
+    def return_altitude_m(self, state: QuadState, return_alt_m: float, dest: tuple[float, float]) -> float:
+        """The altitude above home RTL climbs to (the flavor's parameter, unless it says otherwise)."""
+        return return_alt_m
 
     def return_path(self, start: tuple[float, float], dest: tuple[float, float]) -> list[tuple[float, float]]:
         """The points RTL flies through to `dest` (straight by default)."""

@@ -7,7 +7,7 @@ sets a parameter on PX4 or ArduPilot finds it here with the same effect:
   (COM_OF_LOSS_T 1.0 s, COM_OBL_RC_ACT 0 = Position, COM_DISARM_PRFLT 10 s,
   COM_DISARM_LAND 2 s, COM_FAIL_ACT_T 5 s), navigator params (NAV_RCL_ACT 2 =
   Return, MIS_TAKEOFF_ALT 2.5 m, RTL_RETURN_ALT 60 m, RTL_DESCEND_ALT 30 m,
-  RTL_TYPE 0, GF_ACTION 2 = Hold: geofence_params.yaml),
+  RTL_TYPE 0, RTL_CONE_ANG 45, GF_ACTION 2 = Hold: geofence_params.yaml),
   mc_pos_control params (MPC_XY_VEL_MAX 12, MPC_Z_VEL_MAX_UP 3, MPC_Z_VEL_MAX_DN 1.5,
   MPC_LAND_SPEED 0.7); docs.px4.io/main/en/advanced_config/parameter_reference.
 * ArduPilot Copter: `ArduPilot/ardupilot:ArduCopter/Parameters.cpp`
@@ -67,6 +67,8 @@ PX4_PARAMS: tuple[ParamSpec, ...] = (
     _f("RTL_RETURN_ALT", 60.0, 0.0, 150.0, "return altitude above home, m"),
     _f("RTL_DESCEND_ALT", 30.0, 2.0, 500.0, "RTL: slow descent below this altitude, m"),
     _f("RTL_LAND_DELAY", 0.0, -1.0, 300.0, "RTL: hover at descend altitude before landing, s"),
+    _i("RTL_CONE_ANG", 45, 0, 90, "return altitude cone half-angle above the destination, deg (0: always "
+       "RTL_RETURN_ALT; rtl_params)"),
     _i("RTL_TYPE", 0, 0, 3, "return type: 0 closest of home and the rally (safe) points, direct "
        "(docs.px4.io flight_modes_mc/return; 1-3 are not flown by the stand-in)"),
     _i("GF_ACTION", 2, 0, 5, "geofence breach action: 0 None 1 Warning 2 Hold 3 Return 4 Terminate 5 Land "

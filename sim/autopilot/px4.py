@@ -28,7 +28,8 @@ PX4 (docs.px4.io/main/en/flight_modes/offboard.md, .../config/safety.md,
   for Hold only once airborne (Commander.cpp: isArmed() && !landed &&
   mission_result.finished), so a vehicle left on the ground stays in Takeoff
   until COM_DISARM_PRFLT disarms it (PX4 v1.17 SIH: acked, no climb, disarmed).
-* RTL (RTL_TYPE 0, docs.px4.io flight_modes_mc/return) climbs to RTL_RETURN_ALT,
+* RTL (RTL_TYPE 0, docs.px4.io flight_modes_mc/return) climbs to RTL_RETURN_ALT
+  (less within the cone of half-angle RTL_CONE_ANG, default 45 deg, above the destination),
   flies straight to the closest of home and the uploaded rally ("safe") points,
   lands, disarms. No routing around the geofence (PX4 main's RTLPlanner
   geofence avoidance, CONFIG_NAVIGATOR_GEOFENCE_AVOIDANCE, is not modelled):
@@ -268,6 +269,17 @@ class Px4Logic(FlightLogic):
 
     def return_destination(self, state: QuadState) -> tuple[float, float]:
         return self.nearest_rally_or_home(state)            # RTL_TYPE 0: home or the closest safe point
+
+    def return_altitude_m(self, state: QuadState, return_alt_m: float, dest: tuple[float, float]) -> float:
+        """RTL_RETURN_ALT, cut by the cone of half-angle RTL_CONE_ANG above the destination
+        (navigator/rtl.cpp calculate_return_alt_from_cone_half_angle): nearer than the cone's
+        edge the climb is only distance / tan(angle), at least 2 x NAV_ACC_RAD (2 m); 0 = no cone."""
+        cone_deg = self.params["RTL_CONE_ANG"]
+        if cone_deg <= 0:
+            return return_alt_m
+        distance = math.hypot(state.north_m - dest[0], state.east_m - dest[1])
+        cone_alt = distance / math.tan(math.radians(min(max(cone_deg, 1.0), 89.0)))
+        return min(return_alt_m, max(cone_alt, 2.0 * 2.0))
 
     def _auto_disarm(self, now: float, state: QuadState) -> None:
         if not self.armed or self.landed_since_s is None:

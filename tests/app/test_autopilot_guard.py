@@ -39,7 +39,8 @@ mission:
     - {north_m: 500, east_m: 0}
     - {north_m: 500, east_m: 500}
 """
-WRITTEN = {"px4": {"COM_OBL_RC_ACT": 5, "NAV_RCL_ACT": 1, "GF_ACTION": 2, "RTL_TYPE": 0, "RTL_RETURN_ALT": 96},
+WRITTEN = {"px4": {"COM_OBL_RC_ACT": 5, "NAV_RCL_ACT": 1, "GF_ACTION": 2, "RTL_TYPE": 0, "RTL_RETURN_ALT": 96,
+                   "RTL_CONE_ANG": 0},
            "ardupilot": {"FENCE_ENABLE": 1, "FENCE_TYPE": 4, "FENCE_ACTION": 4, "RALLY_LIMIT_KM": 0,
                          "RALLY_INCL_HOME": 1, "RTL_ALT": 9600}}
 

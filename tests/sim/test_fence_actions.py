@@ -135,6 +135,17 @@ def test_px4_return_goes_to_the_closest_of_home_and_the_rally_points():
     assert (round(end.north_m), round(end.east_m)) == (350, 650)
 
 
+@pytest.mark.parametrize("cone_deg, climbs_to", [(45, 50.0), (0, 96.0)])
+def test_px4_return_climbs_only_as_high_as_its_cone_allows_near_home(cone_deg, climbs_to):
+    # Given PX4 50 m from home at 30 m, a 96 m return altitude
+    logic = px4(SIM_EKF_READY_T=1.0, RTL_RETURN_ALT=96.0, RTL_CONE_ANG=cone_deg)
+    state = airborne(logic, east=50.0, down=-30.0)
+    assert logic.set_mode(6.0, state, Mode.RTL).accepted
+    track = fly(logic, state, 6.0, 60.0)
+    # Then with the default 45 deg cone it climbs to 50 m only (the distance), without one to 96 m
+    assert -min(s.down_m for _, _, s in track) == pytest.approx(climbs_to, abs=0.6)
+
+
 # ---------------------------------------------------------------- ArduPilot
 
 def test_ardupilot_fence_brake_or_land_brakes_at_a_breach():

@@ -109,8 +109,9 @@ def test_px4_offboard_flight_to_a_point_and_land_over_bytes():
 
 
 def test_px4_offboard_loss_reaches_the_failsafe_mode_within_com_of_loss_t_plus_0_2_s():
-    # Given PX4 airborne in OFFBOARD, with no failsafe delay and a 15 m return altitude
-    world, c = airborne_px4(COM_FAIL_ACT_T=0.0, RTL_RETURN_ALT=15.0)
+    # Given PX4 airborne in OFFBOARD, with no failsafe delay and a 15 m return altitude (no cone:
+    # the default RTL_CONE_ANG 45 would keep a return that starts over home from climbing)
+    world, c = airborne_px4(COM_FAIL_ACT_T=0.0, RTL_RETURN_ALT=15.0, RTL_CONE_ANG=0)
 
     # When the client streams setpoints one more second, then stops
     c.pump(1.0, setpoint=(0.0, 0.0, -10.0))
