@@ -7,7 +7,9 @@ The companion flies `scenario` until `stop_at_s` of sim time, then stops
 as `how` says: `term` is a clean stop (SIGTERM, SIGINT, the end of a `hold`
 mission, a fatal error: the daemon's shutdown, which hands the vehicle over
 per companion.core.safety.HAND_OVERS); `kill` is SIGKILL, the companion
-simply falls silent. The world then flies on alone for `fly_on_s` (the
+simply falls silent. A `term` waits (Driver.finish, at most HAND_BACK_S) for
+the companion's guard to put back the parameters, fence and rally points it
+changed, as the daemon does. The world then flies on alone for `fly_on_s` (the
 animals keep walking, the autopilot's own modes and failsafes act) and the
 outcome says what came of it, by ground truth: disturbances and descents
 inside a caution ring after the stop, and where and how the vehicle ended.
@@ -16,6 +18,7 @@ inside a caution ring after the stop, and where and how the vehicle ended.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +27,7 @@ from companion.app.lockstep import COMPANION_TICK_S, companion_time, fly, world_
 from companion.core.config import CompanionConfig
 from companion.core.node import Node
 from companion.mavlink.bridge import CompanionBridge
-from companion.mavlink.driver import Driver, Port
+from companion.mavlink.driver import HAND_BACK_S, Driver, Port
 from sim.judge import SINK_RATE_LIMIT_M_S
 from sim.world import World
 
@@ -54,14 +57,19 @@ class HandoverOutcome:
 
 
 def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None, *, stop_at_s: float,
-                    how: str, fly_on_s: float = 300.0) -> HandoverOutcome:
+                    how: str, fly_on_s: float = 300.0, after_stop: Callable[[World], None] | None = None,
+                    **fly_options) -> HandoverOutcome:
+    """`after_stop(world)` runs every physics step once the companion is gone (a test's
+    pilot or GCS); `fly_options` go to companion.app.lockstep.fly (param_overrides, world_hook, ...)."""
     if how not in HOW:
         raise ValueError(f"how must be one of {HOW}, got {how!r}")
-    result = fly(scenario, flavor, config, time_limit_s=stop_at_s)
+    result = fly(scenario, flavor, config, time_limit_s=stop_at_s, **fly_options)
     world, driver = result.world, result.driver
     phase = result.node.phase.value
     if how == "term" and driver is not None:
         driver.shutdown(companion_time(world.now))     # what the daemon sends on its way out
+        tick_s = max(1, round(COMPANION_TICK_S / world.dt)) * world.dt
+        driver.finish(lambda: companion_time(world.now), wait_s=tick_s, timeout_s=HAND_BACK_S)   # as the daemon
     before = len(world.judge.disturbances())
     down_at_stop = world.state.down_m
     caution_m = world.judge.caution_radii_m
@@ -70,6 +78,8 @@ def stop_and_fly_on(scenario, flavor: str, config: CompanionConfig | None = None
     while world.now < end - 1e-9:
         world.step()
         world.drain()                                  # nobody listens any more
+        if after_stop is not None:
+            after_stop(world)
         state = world.state
         if state.v_down_m_s > SINK_RATE_LIMIT_M_S and _in_ring(world, caution_m):
             sinking_s += world.dt
