@@ -13,8 +13,7 @@ Sections (units are in the names):
                 component ids and MAVLink 2 signing.
 * ``planner``   grid, footprint, search mode, prediction horizon, margins,
                 cost band, replan rate, classic (n = 0) mode, static zones.
-* ``guidance``  cruise speed, look-ahead, speed / climb limits, yaw mode,
-                the geofence box.
+* ``guidance``  cruise speed, look-ahead, speed / climb limits, yaw mode, the geofence box.
 * ``safety``    telemetry timeout, climb/descent stand-off from animals.
 * ``stream``    setpoint rate (default 20 Hz, never below 5 Hz).
 * ``tracks``    track timeout, plausible speeds, material-change thresholds.
@@ -278,8 +277,7 @@ class TracksConfig:
     replan_move_m: float = 5.0
     replan_velocity_m_s: float = 1.0
     velocity_smoothing_s: float = 4.0   # reported velocities averaged over about this long (0: off) ...
-    # ... unless a report differs by this many sigmas (a real change). The test is on a 2-D deviation:
-    # noise passes k sigmas in exp(-k^2/2) of reports, 0.2 % at 3.5 (every ~90 s at 5 Hz), 4e-6 at 5.
+    # ... unless a report is this many sigmas off (2-D: noise passes k in exp(-k²/2) of reports, 4e-6 at 5).
     velocity_reset_sigmas: float = 5.0
     roam_window_s: float = 0.0          # history that tells a meandering animal from a walker (0: off; core.roaming)
 
