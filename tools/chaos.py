@@ -3,7 +3,9 @@
     python tools/chaos.py [--runs 6] [--seed 1] [--flavors px4,ardupilot]
                           [--scenarios default,approaching_animal] [--fly-on 300]
 
-Each run flies a scenario in lockstep (companion.app.handover), stops the
+Each run flies a scenario in lockstep (companion.app.handover) with the
+shipped config (configs/default.yaml: the autopilot guard on, resume: hold;
+the scenario's mission replaces the config's), stops the
 companion at a random moment of its flight as one of
 
 * `kill`: SIGKILL, no shutdown at all (the autopilot's own failsafes act),
@@ -27,20 +29,21 @@ import time
 
 from companion.app.handover import describe, restart_companion, stop_and_fly_on
 from companion.app.lockstep import companion_config
-from companion.configfiles.reader import load_species
+from companion.configfiles.loader import load_config
+from companion.configfiles.paths import default_config_path
 from sim.scenario import load_scenario, scenarios_dir
 
 HOWS = ("kill", "term", "restart")
 EARLIEST_S = 30.0          # sim s: after the take-off has begun
 
 
-def one_run(scenario, flavor: str, how: str, stop_at_s: float, fly_on_s: float, species) -> dict:
+def one_run(scenario, flavor: str, how: str, stop_at_s: float, fly_on_s: float, base, species) -> dict:
+    config = companion_config(scenario, base)
     if how != "restart":
-        outcome = stop_and_fly_on(scenario, flavor, stop_at_s=stop_at_s, how=how, fly_on_s=fly_on_s)
+        outcome = stop_and_fly_on(scenario, flavor, config, stop_at_s=stop_at_s, how=how, fly_on_s=fly_on_s)
         return {"safe": outcome.safe, "disturbances": outcome.disturbances,
                 "descent_s": outcome.descents_in_ring, "text": describe(outcome)}
-    stopped = stop_and_fly_on(scenario, flavor, stop_at_s=stop_at_s, how="kill", fly_on_s=2.0)
-    config = companion_config(scenario)
+    stopped = stop_and_fly_on(scenario, flavor, config, stop_at_s=stop_at_s, how="kill", fly_on_s=2.0)
     config = dataclasses.replace(config, mission=dataclasses.replace(config.mission, resume="hold"))
     again = restart_companion(stopped.world, config, species, run_s=fly_on_s)
     disturbances = stopped.disturbances + again.disturbances
@@ -60,7 +63,8 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     logging.disable(logging.WARNING)            # the companion's announcements, thousands of them
     rng = random.Random(args.seed)
-    species = load_species()
+    loaded = load_config(default_config_path())
+    base, species = loaded.config, loaded.species
     totals: dict[str, list[dict]] = {}
     started = time.perf_counter()
     for name in args.scenarios.split(","):
@@ -69,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
             for _ in range(args.runs):
                 how = rng.choice(HOWS)
                 stop_at_s = round(rng.uniform(EARLIEST_S, scenario.time_limit_s * 0.6), 1)
-                run = one_run(scenario, flavor, how, stop_at_s, args.fly_on, species)
+                run = one_run(scenario, flavor, how, stop_at_s, args.fly_on, base, species)
                 totals.setdefault(flavor, []).append(run)
                 print(f"{name:<20} {flavor:<9} {'ok  ' if run['safe'] else 'FAIL'} {run['text']}", flush=True)
     print()
