@@ -121,3 +121,27 @@ def test_a_file_that_is_not_a_clock_file_is_refused_naming_it(tmp_path):
     path.write_bytes(b"not a clock")
     with pytest.raises(ValueError, match="other.bin: not a SITL clock file"):
         clock_file.SimClock(path, 1.0)
+
+
+def test_a_companion_clock_runs_on_once_the_sitl_is_gone(tmp_path):
+    # Given the companion's clock on a SITL's clock file, at 8x, over a fake wall clock
+    path = tmp_path / "sim.clock"
+    clock_file.create(path, epoch_us=0)
+    publisher = clock_file.ClockPublisher(path)
+    wall = [100.0]
+    clock = clock_file.SimClock(path, speed=8.0, wall=lambda: wall[0])
+    wall[0] = 110.0                           # a SITL still starting, however slowly, is not gone
+    assert clock() == 0.0
+    publisher.publish(50.0)
+    assert clock() == 50.0
+    # When the SITL publishes nothing for a second (it may be waiting for us): time stands still
+    wall[0] = 111.0
+    assert clock() == 50.0
+    # Then, once it has been silent for longer than it ever waits, the clock runs on at 8x
+    wall[0] = 112.5
+    assert clock() == pytest.approx(50.0 + 8.0 * 1.0)
+    # And a SITL that comes back behind that time never makes it run backwards
+    publisher.publish(52.0)
+    assert clock() == pytest.approx(58.0)
+    publisher.publish(60.0)
+    assert clock() == 60.0
