@@ -71,6 +71,8 @@ def test_a_typo_is_named_with_the_file_and_the_dotted_key(tmp_path, text, key):
     ("safety:\n  keepout_emergency_s: 0\n", "safety.keepout_emergency_s", "> 0"),
     ("tracks:\n  velocity_smoothing_s: -4\n", "tracks.velocity_smoothing_s", ">= 0"),
     ("tracks:\n  velocity_reset_sigmas: 0\n", "tracks.velocity_reset_sigmas", "> 0"),
+    ("tracks:\n  roam_window_s: -60\n", "tracks.roam_window_s", ">= 0"),
+    ("mission:\n  resume: always\n", "mission.resume", "hold"),
     ("planner:\n  cell_m: fine\n", "planner.cell_m", "number"),
     ("planner:\n  classic: 1\n", "planner.classic", "true or false"),
     ("planner:\n  footprint: square\n", "planner.footprint", "disk"),
