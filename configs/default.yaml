@@ -66,6 +66,7 @@ planner:
   cost_band_weight: 2.0
   replan_hz: 10.0               # replan this often, and at once on a material track change
   classic: false                # true: the paper's classic A* (n = 0): animals block only their own cell
+  paper_n: null                 # n: the paper's improved A*: animals block the cross of n cells about theirs
   # Static no-go areas: circles {name, north_m, east_m, radius_m} or boxes
   # {name, north_min_m, north_max_m, east_min_m, east_max_m}.
   static_zones: []

@@ -12,7 +12,7 @@ Sections (units are in the names):
 * ``link``      MAVLink connections (checked by companion.core.connection),
                 component ids and MAVLink 2 signing.
 * ``planner``   grid, footprint, search mode, prediction horizon, margins,
-                cost band, replan rate, classic (n = 0) mode, static zones.
+                cost band, replan rate, classic (n = 0) and paper (n) modes, static zones.
 * ``guidance``  cruise speed, look-ahead, speed / climb limits, yaw mode, the geofence box.
 * ``safety``    telemetry timeout, climb/descent stand-off from animals.
 * ``stream``    setpoint rate (default 20 Hz, never below 5 Hz).
@@ -146,7 +146,8 @@ class PlannerConfig:
     distance at cruise speed (v² / (2 × `max_decel_m_s2`)) + `margin_m`,
     swept along its predicted track over `horizon_s` (a walking animal: as
     long as the drone needs to cross its caution ring, up to `max_horizon_s`). `classic: true` is the
-    paper's classic A* (n = 0): every animal blocks only its own cell."""
+    paper's classic A* (n = 0): every animal blocks only its own cell; `paper_n: n` the paper's
+    improved A*: only the cross of n cells about it (companion.core.own_cells)."""
     cell_m: float = 2.0          # 2 % of the smallest alert radius (50 m), GPS-class accuracy; 4x cheaper than 1 m
     window_margin_m: float = 250.0
     max_window_cells: int = 1000
@@ -166,6 +167,7 @@ class PlannerConfig:
     cost_band_weight: float = 2.0
     replan_hz: float = 10.0
     classic: bool = False
+    paper_n: int | None = None        # null: ours (keep-outs); n >= 0: the paper's n-cell cross (0 = classic)
     static_zones: tuple[StaticZone, ...] = ()
 
     def __post_init__(self) -> None:
@@ -178,6 +180,9 @@ class PlannerConfig:
             _non_negative(name, getattr(self, name))
         _positive("max_decel_m_s2", self.max_decel_m_s2)
         _positive("replan_hz", self.replan_hz)
+        if self.paper_n is not None and (isinstance(self.paper_n, bool) or self.paper_n < 0 or self.classic):
+            raise InvalidInput("paper_n", self.paper_n, "must be null or a whole number of cells >= 0, and not "
+                               "set with classic: true (classic is paper_n: 0)")
 
 
 @dataclass(frozen=True)
@@ -225,11 +230,10 @@ class GuidanceConfig:
         for name in ("cruise_speed_m_s", "max_speed_m_s", "lookahead_m", "acceptance_radius_m",
                      "max_accel_m_s2", "max_climb_m_s", "max_descent_m_s", "max_yaw_rate_deg_s"):
             _positive(name, getattr(self, name))
-        _non_negative("lead_time_s", self.lead_time_s)
-        _non_negative("ring_memory_s", self.ring_memory_s)
+        for name in ("lead_time_s", "ring_memory_s", "altitude_tolerance_m"):
+            _non_negative(name, getattr(self, name))
         if not 0 < self.approach_speed_fraction <= 1:
             raise InvalidInput("approach_speed_fraction", self.approach_speed_fraction, "must be in (0, 1]")
-        _non_negative("altitude_tolerance_m", self.altitude_tolerance_m)
         if self.cruise_speed_m_s > self.max_speed_m_s:
             raise InvalidInput("cruise_speed_m_s", self.cruise_speed_m_s,
                                f"must not exceed max_speed_m_s ({self.max_speed_m_s})")
@@ -245,10 +249,9 @@ class SafetyConfig:
                                         # its keep-out (drone backing away at ring speed) -> cruise
 
     def __post_init__(self) -> None:
-        _positive("telemetry_timeout_s", self.telemetry_timeout_s)
+        for name in ("telemetry_timeout_s", "plan_timeout_s", "keepout_emergency_s"):
+            _positive(name, getattr(self, name))
         _non_negative("climb_descent_standoff_m", self.climb_descent_standoff_m)
-        _positive("plan_timeout_s", self.plan_timeout_s)
-        _positive("keepout_emergency_s", self.keepout_emergency_s)
 
 
 @dataclass(frozen=True)
@@ -282,19 +285,16 @@ class TracksConfig:
     roam_window_s: float = 0.0          # history that tells a meandering animal from a walker (0: off; core.roaming)
 
     def __post_init__(self) -> None:
-        _positive("track_timeout_s", self.track_timeout_s)
-        _non_negative("velocity_smoothing_s", self.velocity_smoothing_s)
-        _positive("velocity_reset_sigmas", self.velocity_reset_sigmas)
-        _non_negative("roam_window_s", self.roam_window_s)
-        _positive("max_speed_m_s", self.max_speed_m_s)
+        for name in ("track_timeout_s", "velocity_reset_sigmas", "max_speed_m_s", "max_position_sigma_m",
+                     "max_range_m"):
+            _positive(name, getattr(self, name))
+        for name in ("velocity_smoothing_s", "roam_window_s", "max_future_s", "sigma_growth_m_s", "replan_move_m",
+                     "replan_velocity_m_s"):
+            _non_negative(name, getattr(self, name))
         for name, speed in self.species_max_speed_m_s.items():
             _positive(f"species_max_speed_m_s.{name}", speed)
         # A plain dict copy: picklable and deep-copyable (a mappingproxy is neither).
         object.__setattr__(self, "species_max_speed_m_s", dict(self.species_max_speed_m_s))
-        for name in ("max_position_sigma_m", "max_range_m"):
-            _positive(name, getattr(self, name))
-        for name in ("max_future_s", "sigma_growth_m_s", "replan_move_m", "replan_velocity_m_s"):
-            _non_negative(name, getattr(self, name))
 
 
 @dataclass(frozen=True)

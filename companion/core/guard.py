@@ -22,8 +22,8 @@ companion.core.fence_plan's (fence, rally points). The sequence:
 3. `restore`: every parameter back to its original, the fence and rally
    points back to what was there (cleared if nothing was).
 
-With `planner.classic` (the paper's n = 0 A*, which flies through keep-outs
-on purpose, for the comparison) no fence is written.
+With `planner.classic` or `planner.paper_n` (the paper's A*, which flies
+through keep-outs on purpose, for the comparison) no fence is written.
 
 Nothing here stops the mission: a refused or unknown parameter, a refused
 or failed transfer is said to the operator (STATUSTEXT), logged, counted
@@ -46,6 +46,7 @@ from companion.core.flavor import Flavor
 from companion.core.frames import GeoOrigin
 from companion.core.mission import resolve_goals
 from companion.core.mission_client import MissionClient, TransferResult
+from companion.core.own_cells import paper_radius_cells
 from companion.core.param_client import ParamClient, ParamReport
 from companion.core.protocol import (
     MISSION_TYPE_FENCE,
@@ -84,9 +85,9 @@ class GuardHost(Protocol):
 class AutopilotGuard:
     def __init__(self, config: CompanionConfig, species: SpeciesTable) -> None:
         self.config, self.species = config, species
-        # classic A* (the paper's n = 0 comparison) flies through keep-outs on purpose: no fence to stop it
+        # the paper's A* (classic n = 0, paper_n) flies through keep-outs on purpose: no fence to stop it
         self.cfg = dataclasses.replace(config.autopilot_guard, fence=config.autopilot_guard.fence
-                                       and not config.planner.classic)
+                                       and paper_radius_cells(config.planner) is None)
         self.state = "waiting" if self.cfg.enabled else "off"    # -> setup -> flying -> restoring -> done
         self.counters: Counter[str] = Counter()
         self.params = ParamClient(bytewise=True)

@@ -22,6 +22,7 @@ from companion.core.errors import InvalidInput, PlannerCrashed, PlanningError
 from companion.core.guidance import Guidance, VehicleState
 from companion.core.messages import Setpoint
 from companion.core.mission import Goal
+from companion.core.own_cells import paper_radius_cells
 from companion.core.planner import Plan, Planner
 from companion.core.safety import Action, PlanError, Reason, SafetyDecision, SafetyInputs, decide, should_announce
 from companion.core.species import SpeciesTable
@@ -95,8 +96,8 @@ class Navigator:
     # ---- parts -----------------------------------------------------------
     def _keepout_at_stake(self, now: float, vehicle: VehicleState | None) -> bool:
         """The emergency latch (companion.core.emergency) over the plan's
-        zones; classic A* knows no keep-outs and has none."""
-        if vehicle is None or self.plan is None or self.config.planner.classic:
+        zones; the paper's A* (classic, paper_n) knows no keep-outs and has none."""
+        if vehicle is None or self.plan is None or paper_radius_cells(self.config.planner) is not None:
             return self.emergency.update(now, math.inf)
         return self.emergency.update(now, time_to_keepout_s(
             self.plan.zones, vehicle.north_m, vehicle.east_m, now, self._flee_limits))
@@ -155,10 +156,10 @@ class Navigator:
             return self.guidance.clamp(Setpoint(now, last.north_m, last.east_m, last.down_m,
                                                 0.0, 0.0, 0.0, last.yaw_rad))
         if decision.action.sends_path and self.plan is not None:
-            # Classic A* (n = 0, the paper's baseline) knows obstacles, not
+            # The paper's A* (classic n = 0, or paper_n) knows obstacles, not
             # alert distances: no approach protocol either. Escapes keep the
             # caution rings' speed caps; only a keep-out at stake (FLEE) lifts them.
-            zones = () if self.config.planner.classic else None
+            zones = () if paper_radius_cells(self.config.planner) is not None else None
             ring_caps = decision.action is not Action.FLEE
             return self.guidance.follow(self.plan, vehicle, now, zones, ring_caps=ring_caps).setpoint
         return self.guidance.hold(vehicle, now)      # HOLD; RETURN_INSIDE (clamp moves it inside)

@@ -45,7 +45,8 @@ drone (prediction.approaching), not merely from the planner's buffers around
 one that keeps its distance.
 
 `classic: true` is the paper's classic A* (n = 0): each animal blocks only the
-cell it stands in now, nothing is predicted or inflated.
+cell it stands in now, nothing is predicted or inflated; `paper_n: n` is the
+paper's improved A*, the cross of n cells about that cell (companion.core.own_cells).
 
 Search
 ------
@@ -69,6 +70,7 @@ from companion.core import inflation, smoothing
 from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig, StaticZone
 from companion.core.errors import InvalidInput, NoPath
 from companion.core.grid import GridSpec
+from companion.core.own_cells import block_own_cells, paper_radius_cells
 from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, approaching, sweep
 from companion.core.ring_cost import ring_time_cost
 from companion.core.search import Path, astar, escape
@@ -162,7 +164,8 @@ class Planner:
         flight_down = max(vehicle[2], goal[2])        # the lower altitude is the cautious one
         zones = animal_zones(predicted_animals, self.species, flight_down_m=flight_down,
                              group_link_m=cfg.group_link_m)
-        discs = () if cfg.classic else sweep(zones, self.sweep_params, now, vehicle[:2])
+        paper_n = paper_radius_cells(cfg)
+        discs = () if paper_n is not None else sweep(zones, self.sweep_params, now, vehicle[:2])
         margin = cfg.escape_margin_m if hysteresis else 0.0
         t1 = tick() if tick else 0.0
 
@@ -234,8 +237,9 @@ class Planner:
         cfg = self.config
         blocked = self._static_blocked(grid, static_zones)
         cost = None
-        if cfg.classic:
-            _block_own_cells(grid, blocked, zones, now)
+        paper_n = paper_radius_cells(cfg)
+        if paper_n is not None:
+            block_own_cells(grid, blocked, zones, now, paper_n)
         elif discs:
             centers, radii = _disc_cells(grid, discs)
             inflation.stamp(grid.shape, centers, radii, cfg.footprint, out=blocked)
@@ -322,13 +326,6 @@ def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndar
     if float(cost.max()) <= worst:      # the usual case: the path crosses the slowest ring
         return blocked
     return blocked | (cost > worst)
-
-
-def _block_own_cells(grid: GridSpec, blocked: np.ndarray, zones: Sequence[AnimalZone], now: float) -> None:
-    for z in zones:
-        n, e = z.position_at(now)
-        if grid.contains_point(n, e):
-            blocked[grid.world_to_cell(n, e)] = True
 
 
 def _cell_range(origin: float, cell: float, count: int, lo: float, hi: float) -> tuple[int, int]:
