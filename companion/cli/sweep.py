@@ -5,8 +5,11 @@ Flies every (family, seed, config) in lockstep on Dask (a local cluster of
 PBS queue: --cluster slurm|pbs --jobs N --job-cores C --job-memory M
 --walltime HH:MM:SS [--queue Q] [--account A]; --dry-run prints the job
 script and submits nothing), appends each result to
-DIR/results.jsonl as it lands (a rerun skips what is there), and writes
-DIR/summary.md. Bad input (seeds, config names, a missing family file) is
+DIR/results.jsonl as it lands (a rerun skips what is there), flies the worst
+flight of each (family, config) again for its map in DIR/worst/ (unless
+--no-worst-maps; a rerun draws only the missing ones), and writes
+DIR/summary.md. Configs: ours, classic (the paper's n = 0), paper1, paper2
+(its n = 1, 2). Bad input (seeds, config names, a missing family file) is
 exit code 2.
 """
 
@@ -34,6 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--configs", default="ours,classic", help=f"comma list of {', '.join(CONFIGS)}")
     parser.add_argument("--out", required=True, type=Path, help="output folder (results.jsonl, summary.md)")
     parser.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    parser.add_argument("--worst-maps", action=argparse.BooleanOptionalAction, default=True,
+                        help="fly each (family, config)'s worst flight again for a map in OUT/worst/ (default on)")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, help="a running Dask scheduler, e.g. tcp://HOST:8786")
     where.add_argument("--cluster", choices=KINDS, help="submit workers as batch jobs (dask-jobqueue); the "
@@ -94,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     # Dask only when a sweep really runs (not for `companion --help`).
     from companion.sweep.engine import run_sweep
     outcome = run_sweep(args.families, seeds, configs, args.out, workers=args.workers, scheduler=args.scheduler,
-                        batch=batch)
-    print(f"sweep: {outcome.flown} flown, {outcome.skipped} already on file, {outcome.failed} failed;"
-          f" {outcome.summary_path}", file=sys.stderr)
+                        batch=batch, worst_maps=args.worst_maps)
+    print(f"sweep: {outcome.flown} flown, {outcome.skipped} already on file, {outcome.failed} failed, "
+          f"{outcome.maps_drawn} worst-flight maps drawn; {outcome.summary_path}", file=sys.stderr)
     return 0 if outcome.failed == 0 else 1

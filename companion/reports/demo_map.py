@@ -157,7 +157,8 @@ def _grid(report: dict, marks: MapMarks, flown: list, waypoints: list, max_px: i
 def _title(report: dict) -> str:
     demo = report.get("demo") or {}
     return (f"{report.get('scenario', '')} ({report.get('flavor', '')}"
-            f"{', classic A*' if demo.get('classic') else ''}): disturbances {report.get('disturbances')}, "
+            f"{', classic A*' if demo.get('classic') else ''}"
+            f"{', config ' + demo['sweep_config'] if demo.get('sweep_config') else ''}): disturbances {report.get('disturbances')}, "
             f"mission {'complete' if report.get('mission_complete') else 'incomplete'}")
 
 

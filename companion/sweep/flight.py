@@ -4,12 +4,15 @@ Draws the scenario (companion.sweep.generate.draw), flies it in lockstep
 (companion.app.lockstep.fly, direct: no MAVLink bytes in, the same flight)
 with the named planner config, and flattens the
 SITL judge's report into one JSON-able record (one line of results.jsonl).
+`fly_flight(..., with_map=True)` flies the same flight (seeded: the same
+record) watched by a FlightMonitor, for the demo-style report a map is drawn
+from (companion.sweep.worst).
 
-Configs: "ours" is configs/default.yaml as shipped; "classic" is the same
-with the paper's n = 0 planning (`planner.classic`). The paper's n-cell
-cross footprints are not offered: PlannerConfig has a `cross` footprint but
-no way to fix n (it follows from each species' keep-out), so "paper1" /
-"paper2" would not be what their names say.
+Configs (CONFIGS): "ours" is configs/default.yaml as shipped; "classic" is
+the same with the paper's n = 0 planning (`planner.classic`); "paper1" and
+"paper2" the paper's improved A* with n = 1 and 2 (`planner.paper_n`: each
+animal blocks the cross of n cells about its own, companion.core.own_cells).
+All four search the same way (`planner.mode`), so they differ in n alone.
 """
 
 from __future__ import annotations
@@ -19,33 +22,56 @@ import logging
 import time
 from collections import Counter
 from collections.abc import Iterator
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from companion.app.lockstep import fly
+from companion.app.lockstep import EPOCH_S, companion_time, fly
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
+from companion.reports.demo_report import build_report
+from companion.reports.flight_monitor import FlightMonitor
 from companion.sweep.family import load_family
 from companion.sweep.generate import draw
 from sim.scenario import scenario_from_mapping
 
-CONFIGS: dict[str, bool] = {"ours": False, "classic": True}    # name -> classic (n = 0)
+# name -> what it changes in the shipped config's planner section
+# What a flight's record may differ in from run to run: wall-clock timings.
+TIMING_FIELDS = ("wall_s", "plan_median_ms", "plan_p99_ms")
+CONFIGS: dict[str, dict[str, Any]] = {"ours": {}, "classic": {"classic": True},
+                                      "paper1": {"paper_n": 1}, "paper2": {"paper_n": 2}}
+
+
+@dataclass(frozen=True)
+class Flight:
+    record: dict[str, Any]                  # the line of results.jsonl
+    map_report: dict[str, Any] | None       # with_map: the demo-style report (companion.reports.demo_map draws it)
 
 
 def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float | None = None) -> dict[str, Any]:
     """Fly (family, seed) with config `config_name`; `time_limit_s` caps
     the family's own limit (tests). Raises KeyError on an unknown config."""
-    classic = CONFIGS[config_name]
+    return fly_flight(family_path, seed, config_name, time_limit_s).record
+
+
+def fly_flight(family_path: str, seed: int, config_name: str, time_limit_s: float | None = None, *,
+               with_map: bool = False) -> Flight:
+    """fly_one's flight; `with_map`: also watched for its map (slower)."""
+    planner_changes = CONFIGS[config_name]
     started = time.perf_counter()
     loaded = load_config(default_config_path())
+    config = replace(loaded.config, planner=replace(loaded.config.planner, **planner_changes))
     family = load_family(family_path, loaded.species)
     mapping = draw(family, seed, loaded.species)
     scenario = scenario_from_mapping(mapping, file=family.file, species_table=loaded.species)
     plan_ms: list[float] = []
     last_plan: list[object] = [None]
+    monitor = FlightMonitor(loaded.species, sim_epoch_s=EPOCH_S) if with_map else None
 
-    def collect(_world: object, node: Any) -> None:
+    def collect(world: Any, node: Any) -> None:
+        if monitor is not None:
+            monitor.observe(node, companion_time(world.now))
         plan = node.navigator.plan
         if plan is not None and plan is not last_plan[0]:
             last_plan[0] = plan
@@ -55,12 +81,16 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
     # The draw's own limit (it grows with the survey); `time_limit_s` only caps it.
     limit = mapping["time_limit_s"] if time_limit_s is None else min(time_limit_s, mapping["time_limit_s"])
     with _quiet_companion_log():
-        result = fly(scenario, mapping["flavor"], loaded.config, species=loaded.species, classic=classic,
+        result = fly(scenario, mapping["flavor"], config, species=loaded.species,
                      time_limit_s=limit, progress=collect, timing_clock=time.perf_counter,
                      hold_after_complete_s=HOLD_AFTER_COMPLETE_S, direct=True)
     braking_s = mapping["mission"]["cruise_speed_m_s"] / loaded.config.guidance.max_accel_m_s2
-    return flight_record(family.name, seed, config_name, result.report, plan_ms,
-                         wall_s=time.perf_counter() - started, braking_s=braking_s)
+    record = flight_record(family.name, seed, config_name, result.report, plan_ms,
+                           wall_s=time.perf_counter() - started, braking_s=braking_s)
+    map_report = None
+    if monitor is not None:
+        map_report = build_report(result.report, monitor.companion_part(), mode="lockstep", sweep_config=config_name)
+    return Flight(record, map_report)
 
 
 @contextlib.contextmanager
@@ -129,6 +159,7 @@ def flight_record(family: str, seed: int, config_name: str, report: dict[str, An
         "min_margin_m": min(margins) if margins else None,
         "plans": report["companion"]["plans"],
         "decision_changes": report["companion"]["decision_changes"],
+        "plan_median_ms": round(float(np.median(plan_ms)), 3) if plan_ms else None,
         "plan_p99_ms": round(float(np.percentile(plan_ms, 99)), 3) if plan_ms else None,
         "wall_s": round(wall_s, 3),
     }

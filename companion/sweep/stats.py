@@ -1,5 +1,7 @@
 """What a sweep's records say: Wilson 95 % intervals and one summary row per
-(family, config), written as OUT/summary.md with a chart of the rates (OUT/rates.png).
+(family, config), written as OUT/summary.md with a chart of the rates (OUT/rates.png),
+the paper's Table 1 trend paired on seeds (companion.sweep.paired) and the
+worst flight of each (family, config) with its map (companion.sweep.worst).
 
 The Wilson score interval is used because sweeps are small and rates sit
 near 0 or 1, where the normal approximation gives nonsense (0 of n: [0, 0]).
@@ -16,6 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from companion.reports.rates_chart import Panel, Rate, rates_chart
+from companion.sweep.paired import trend_markdown
+from companion.sweep.worst import worst_markdown
 
 Z_95 = 1.959963984540054
 SUMMARY_FILE = "summary.md"
@@ -136,7 +140,9 @@ def summary_markdown(rows: list[Summary]) -> str:
 
 def write_summary(records: Iterable[dict[str, Any]], out_dir: str | Path) -> Path:
     """OUT/summary.md, and OUT/rates.png (completion and disturbed-flight
-    rates with their intervals) linked from it."""
+    rates with their intervals) linked from it; then the paper's trend and
+    the worst flights, their maps linked where OUT/worst/ has them."""
+    records = list(records)
     rows = summarize(records)
     path = Path(out_dir) / SUMMARY_FILE
     chart = ""
@@ -148,5 +154,6 @@ def write_summary(records: Iterable[dict[str, Any]], out_dir: str | Path) -> Pat
                                  s.disturbed.high) for s in rows])],
                     Path(out_dir) / CHART_FILE, title=f"{sum(s.flights for s in rows)} flights")
         chart = f"\n![completion and disturbed-flight rates]({CHART_FILE})\n"
-    path.write_text(summary_markdown(rows) + chart)
+    sections = [s for s in (trend_markdown(records), worst_markdown(records, out_dir)) if s]
+    path.write_text("\n".join([summary_markdown(rows) + chart, *sections]))
     return path
