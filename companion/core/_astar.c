@@ -35,6 +35,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <limits.h>
+#include <math.h>
 
 #define H_OCTILE 0
 #define H_MANHATTAN 1
@@ -802,6 +803,66 @@ segment_free(const unsigned char *blk, Py_ssize_t cols, Py_ssize_t r0, Py_ssize_
     return 1;
 }
 
+/* The same traversal, pricing the segment as the search prices moves, but
+ * exactly: its length (in cells) times (1 + cost) of each cell, split by the
+ * parameter t at which the segment enters and leaves the cell (a corner
+ * crossing spends no length in the two side cells, which must still be free).
+ * Returns -1 when the segment touches a blocked cell; blk NULL: nothing is. */
+static double
+segment_cost(const unsigned char *blk, const void *cost, int kind, Py_ssize_t cols, Py_ssize_t r0,
+             Py_ssize_t c0, Py_ssize_t r1, Py_ssize_t c1)
+{
+    const long long nr = r1 > r0 ? r1 - r0 : r0 - r1;
+    const long long nc = c1 > c0 ? c1 - c0 : c0 - c1;
+    const Py_ssize_t sr = r1 > r0 ? 1 : -1, sc = c1 > c0 ? 1 : -1;
+    Py_ssize_t r = r0, c = c0;
+    if (blk != NULL && blk[r * cols + c])
+        return -1.0;
+    double sum = 0.0, t_prev = 0.0;
+    long long i = 1, j = 1;
+    while (i <= nr || j <= nc) {
+        long long a = i <= nr ? (2 * i - 1) * nc : LLONG_MAX;
+        long long b = j <= nc ? (2 * j - 1) * nr : LLONG_MAX;
+        double t = a <= b ? (double)(2 * i - 1) / (double)(2 * nr) : (double)(2 * j - 1) / (double)(2 * nc);
+        sum += (t - t_prev) * (1.0 + cell_cost(cost, kind, r * cols + c));
+        t_prev = t;
+        if (a < b) {
+            r += sr;
+            i++;
+        }
+        else if (b < a) {
+            c += sc;
+            j++;
+        }
+        else {
+            if (blk != NULL && (blk[(r + sr) * cols + c] || blk[r * cols + c + sc]))
+                return -1.0;
+            r += sr;
+            c += sc;
+            i++;
+            j++;
+        }
+        if (blk != NULL && blk[r * cols + c])
+            return -1.0;
+    }
+    sum += (1.0 - t_prev) * (1.0 + cell_cost(cost, kind, r * cols + c));
+    return sum * sqrt((double)(nr * nr + nc * nc));
+}
+
+/* May the pruned path go straight from cells[a] to cells[b]? Free, and with a
+ * cost layer no dearer than the path's own stretch from a to b (up to float
+ * rounding: a straight run of steps costs the same as the leg along it). */
+static int
+leg_ok(const Search *s, const double *upto, const int64_t *p, Py_ssize_t a, Py_ssize_t b)
+{
+    if (upto == NULL)
+        return segment_free(s->blk, s->cols, p[2 * a], p[2 * a + 1], p[2 * b], p[2 * b + 1]);
+    double leg = segment_cost(s->blk, s->cost, s->cost_kind, s->cols, p[2 * a], p[2 * a + 1], p[2 * b],
+                              p[2 * b + 1]);
+    double own = upto[b] - upto[a];
+    return leg >= 0.0 && leg <= own + 1e-9 * (1.0 + own);
+}
+
 PyDoc_STRVAR(line_free_doc,
 "line_free(blocked, rows, cols, r0, c0, r1, c1) -> bool\n\n"
 "True when no cell the centre-to-centre segment touches is blocked (cells in range).");
@@ -829,21 +890,23 @@ py_line_free(PyObject *self, PyObject *args)
 }
 
 PyDoc_STRVAR(prune_doc,
-"prune(blocked, rows, cols, cells, first) -> bytes of int64 (row, col) pairs\n\n"
+"prune(blocked, rows, cols, cells, first, cost=None) -> bytes of int64 (row, col) pairs\n\n"
 "cells: C-contiguous int64 (N, 2) buffer of in-range cells. Keeps cells[0..first]\n"
 "as they are, then greedily keeps the furthest cell visible from the last kept\n"
-"one; the last cell is always kept.");
+"one; the last cell is always kept. With a cost layer (float64 or float32 of the\n"
+"grid's shape) a cell is visible only if the straight leg to it costs no more\n"
+"(segment_cost) than the stretch of the path it replaces.");
 
 static PyObject *
 py_prune(PyObject *self, PyObject *args)
 {
-    PyObject *blocked, *cells_obj;
+    PyObject *blocked, *cells_obj, *cost = Py_None;
     Py_ssize_t rows, cols, first;
-    if (!PyArg_ParseTuple(args, "OnnOn", &blocked, &rows, &cols, &cells_obj, &first))
+    if (!PyArg_ParseTuple(args, "OnnOn|O", &blocked, &rows, &cols, &cells_obj, &first, &cost))
         return NULL;
     Py_buffer bview, cview, pview;
     Search s;
-    if (get_buffers(blocked, Py_None, rows, cols, &bview, &cview, &s) < 0)
+    if (get_buffers(blocked, cost, rows, cols, &bview, &cview, &s) < 0)
         return NULL;
     if (PyObject_GetBuffer(cells_obj, &pview, PyBUF_SIMPLE) < 0) {
         release_buffers(&s, &bview, &cview);
@@ -853,7 +916,9 @@ py_prune(PyObject *self, PyObject *args)
     Py_ssize_t n = pview.len / (Py_ssize_t)(2 * sizeof(int64_t));
     PyObject *out = NULL;
     int64_t *keep = (int64_t *)malloc((size_t)(n > 0 ? n : 1) * 2 * sizeof(int64_t));
-    if (keep == NULL) {
+    /* with a cost layer: the path's own price from cells[0] to cells[k], step by step */
+    double *upto = s.cost != NULL ? (double *)malloc((size_t)(n > 0 ? n : 1) * sizeof(double)) : NULL;
+    if (keep == NULL || (s.cost != NULL && upto == NULL)) {
         PyErr_NoMemory();
         goto done;
     }
@@ -862,6 +927,12 @@ py_prune(PyObject *self, PyObject *args)
             PyErr_SetString(PyExc_ValueError, "cell out of range");
             goto done;
         }
+    }
+    if (upto != NULL && n > 0) {
+        upto[0] = 0.0; /* the steps priced as they are, blocked or not (an escape) */
+        for (Py_ssize_t k = 1; k < n; k++)
+            upto[k] = upto[k - 1] + segment_cost(NULL, s.cost, s.cost_kind, cols, p[2 * (k - 1)],
+                                                 p[2 * (k - 1) + 1], p[2 * k], p[2 * k + 1]);
     }
     Py_ssize_t m = 0;
     if (first >= n)
@@ -874,9 +945,7 @@ py_prune(PyObject *self, PyObject *args)
     Py_ssize_t anchor = first;
     while (anchor >= 0 && anchor < n - 1) {
         Py_ssize_t k = anchor + 1; /* the next cell is kept even if the step is not free */
-        while (k + 1 < n &&
-               segment_free(s.blk, cols, p[2 * anchor], p[2 * anchor + 1], p[2 * (k + 1)],
-                            p[2 * (k + 1) + 1]))
+        while (k + 1 < n && leg_ok(&s, upto, p, anchor, k + 1))
             k++;
         keep[2 * m] = p[2 * k];
         keep[2 * m + 1] = p[2 * k + 1];
@@ -886,6 +955,7 @@ py_prune(PyObject *self, PyObject *args)
     out = PyBytes_FromStringAndSize((const char *)keep, m * 2 * (Py_ssize_t)sizeof(int64_t));
 done:
     free(keep);
+    free(upto);
     PyBuffer_Release(&pview);
     release_buffers(&s, &bview, &cview);
     return out;

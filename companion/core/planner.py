@@ -32,8 +32,8 @@ animal sits anywhere in its cell and the path's straight legs run anywhere in
 free cells, so the pad makes the continuous path, not just the cell centres,
 keep R. With `cost_band` on, a Nav2-style exponential cost decays over
 `cost_band_m` beyond the hard radius, so paths keep extra distance when it is
-cheap (companion.core.inflation.cost_band); smoothing then never cuts into cells
-costlier than the worst one the search accepted.
+cheap (companion.core.inflation.cost_band); smoothing then takes a straight leg
+only where it costs no more than the cells it replaces (companion.core.smoothing).
 
 Escapes (the start inside a zone): the way out is the cheapest under the
 plan's cost plus the caution rings of the animals the drone is not escaping
@@ -185,7 +185,7 @@ class Planner:
         start_escaped = path.start_escaped and (bool(inside) if margin > 0 else bool(blocked[start]))
         coming = start_escaped and any(approaching(z, vehicle[0], vehicle[1], now, self.sweep_params)
                                        for z in zones if z.key in inside)
-        corners = smoothing.prune(_smoothing_grid(blocked, cost, path.cells), path.cells)
+        corners = smoothing.prune(blocked, path.cells, cost)
         ne = grid.cells_to_world(corners)
         ne[0] = vehicle[:2]
         exact_end = not (path.goal_substituted or clipped)
@@ -313,19 +313,6 @@ def _route(blocked: np.ndarray, cost: np.ndarray | None, escape_cost: np.ndarray
             raise                      # a free drone with no route holds (companion.core.safety)
     # An animal is at the drone and the goal is cut off: get out all the same, and wait there.
     return escape(blocked, start, mode=mode, cost=escape_cost), True
-
-
-def _smoothing_grid(blocked: np.ndarray, cost: np.ndarray | None, cells: np.ndarray) -> np.ndarray:
-    """What the straight legs may not cross: the blocked cells and, with a cost
-    band, every cell costlier than the costliest free cell the search chose
-    (else pruning would cut back through the band the search paid to avoid)."""
-    if cost is None:
-        return blocked
-    on_path = cost[cells[:, 0], cells[:, 1]][~blocked[cells[:, 0], cells[:, 1]]]
-    worst = float(on_path.max()) if on_path.size else 0.0
-    if float(cost.max()) <= worst:      # the usual case: the path crosses the slowest ring
-        return blocked
-    return blocked | (cost > worst)
 
 
 def _cell_range(origin: float, cell: float, count: int, lo: float, hi: float) -> tuple[int, int]:

@@ -185,7 +185,7 @@ def validate_grid(blocked: object) -> np.ndarray:
     return blocked
 
 
-def _check_cost(cost: object, shape: tuple[int, int]) -> np.ndarray:
+def validate_cost(cost: object, shape: tuple[int, int]) -> np.ndarray:
     """The layer as the kernel reads it: float32 as it is (each value is the same
     double either way), anything else real as float64; finite and >= 0."""
     if not isinstance(cost, np.ndarray):
@@ -218,7 +218,7 @@ def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
     s = validate_cell("start", start, rows, cols)
     g = validate_cell("goal", goal, rows, cols)
     if cost is not None:
-        cost = _check_cost(cost, (rows, cols))
+        cost = validate_cost(cost, (rows, cols))
 
     escaped = substituted = False
     prefix = None
@@ -227,7 +227,7 @@ def astar(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int], *,
     if blocked[s]:
         if not escape:
             raise StartBlocked(s)
-        way_out = _way_out(blocked, s, diag, cost if escape_cost is None else _check_cost(escape_cost, (rows, cols)))
+        way_out = _way_out(blocked, s, diag, cost if escape_cost is None else validate_cost(escape_cost, (rows, cols)))
         prefix, prefix_cost, expanded = way_out.cells, way_out.cost, way_out.expanded
         s = way_out.goal
         escaped = True
@@ -264,7 +264,7 @@ def escape(blocked: np.ndarray, start: tuple[int, int], *, mode: str = "octile",
         here = np.array([s], dtype=np.int64)
         here.flags.writeable = False
         return Path(here, 0.0, 0, False, True, s)
-    return _way_out(blocked, s, _mode(mode)[0], None if cost is None else _check_cost(cost, (rows, cols)))
+    return _way_out(blocked, s, _mode(mode)[0], None if cost is None else validate_cost(cost, (rows, cols)))
 
 
 def _mode(mode: str) -> tuple[float, int]:

@@ -104,7 +104,7 @@ def plan(scenario: PlanScenario) -> GridPlan:
                                    np.array([a.radius_cells for a in live], dtype=np.int64),
                                    settings.band_m / scenario.grid.cell_m, settings.band_weight)
     path = astar(blocked, scenario.start, scenario.goal, mode=settings.mode, cost=cost)
-    return GridPlan(keepout, blocked, cost, path, prune(blocked, path.cells))
+    return GridPlan(keepout, blocked, cost, path, prune(blocked, path.cells, cost))
 
 
 def solve(scenario: PlanScenario, timer: Callable[[], float] | None = None) -> PlanResult:

@@ -38,6 +38,37 @@ def touches(a, b, cell) -> bool:
     return t0 <= t1
 
 
+def crossing(a, b, cell) -> Fraction:
+    """Exact geometry: the share of the segment a-b inside the unit square of `cell`."""
+    t0, t1 = Fraction(0), Fraction(1)
+    for axis in (0, 1):
+        p = Fraction(2 * a[axis] + 1, 2)
+        d = Fraction(b[axis] - a[axis])
+        lo, hi = cell[axis], cell[axis] + 1
+        if d == 0:
+            if not lo <= p <= hi:
+                return Fraction(0)
+            continue
+        ta, tb = (lo - p) / d, (hi - p) / d
+        t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
+    return max(t1 - t0, Fraction(0))
+
+
+def reference_leg_cost(cost, a, b) -> float:
+    """The straight leg's price: its length in every cell times 1 + the cell's cost."""
+    if tuple(a) == tuple(b):
+        return 0.0
+    length = float(np.hypot(b[0] - a[0], b[1] - a[1]))
+    share = {(r, c): crossing(a, b, (r, c))
+             for r in range(min(a[0], b[0]), max(a[0], b[0]) + 1)
+             for c in range(min(a[1], b[1]), max(a[1], b[1]) + 1)}
+    return length * sum(float(f) * (1.0 + float(cost[cell])) for cell, f in share.items() if f)
+
+
+def reference_path_cost(cost, cells) -> float:
+    return sum(reference_leg_cost(cost, tuple(a), tuple(b)) for a, b in zip(cells[:-1], cells[1:]))
+
+
 def reference_line_is_free(blocked, a, b) -> bool:
     rows, cols = blocked.shape
     for r in range(min(a[0], b[0]) - 1, max(a[0], b[0]) + 2):
@@ -130,6 +161,52 @@ def test_pruned_waypoints_keep_endpoints_and_every_leg_is_free(case):
     index = {tuple(c): i for i, c in enumerate(path.cells.tolist())}
     order = [index[tuple(w)] for w in waypoints.tolist()]
     assert order == sorted(order) and len(set(order)) == len(order)
+
+
+@FAST
+@given(grids(max_side=16), st.integers(0, 2**32 - 1))
+def test_with_a_cost_layer_no_pruned_leg_costs_more_than_the_path_it_replaces(case, seed):
+    blocked, _ = path_case(case)
+    rng = np.random.default_rng(seed)
+    cost = np.where(rng.random(blocked.shape) < 0.3, rng.choice([0.5, 2.0, 4.0], blocked.shape), 0.0)
+    try:
+        path = astar(blocked, *case[1:], cost=cost)
+    except NoPath:
+        return
+    waypoints = prune(blocked, path.cells, cost)
+    index = {tuple(c): i for i, c in enumerate(path.cells.tolist())}
+    for a, b in zip(waypoints[:-1].tolist(), waypoints[1:].tolist()):
+        assert reference_line_is_free(blocked, tuple(a), tuple(b))
+        stretch = path.cells[index[tuple(a)]:index[tuple(b)] + 1].tolist()
+        assert reference_leg_cost(cost, a, b) <= reference_path_cost(cost, stretch) + 1e-6
+
+
+@FAST
+@given(grids(max_side=16))
+def test_a_zero_cost_layer_prunes_exactly_as_no_cost_layer(case):
+    blocked, path = path_case(case)
+    if path is None:
+        return
+    zeros = np.zeros(blocked.shape, dtype=np.float32)
+    assert prune(blocked, path.cells, zeros).tolist() == prune(blocked, path.cells).tolist()
+
+
+def test_a_path_starting_just_inside_a_slow_ring_is_not_cut_through_it():
+    # Given a caution ring (cost 4: a fifth of cruise speed) and a drone just inside its edge,
+    # whose cheapest path leaves the ring at once and goes round it
+    rows = cols = 61
+    r, c = np.mgrid[0:rows, 0:cols]
+    cost = np.where(np.hypot(r - 30, c - 30) <= 20, 4.0, 0.0).astype(np.float32)
+    blocked = np.zeros((rows, cols), dtype=bool)
+    start, goal = (18, 15), (18, 45)
+    assert cost[start] > 0 and cost[goal] > 0
+    path = astar(blocked, start, goal, cost=cost)
+    # When it is pruned with the cost layer
+    waypoints = prune(blocked, path.cells, cost)
+    # Then the legs cost no more than the path (no straight chord through the ring)
+    assert reference_path_cost(cost, waypoints.tolist()) <= reference_path_cost(cost, path.cells.tolist()) + 1e-6
+    assert reference_leg_cost(cost, start, goal) > reference_path_cost(cost, waypoints.tolist())
+    assert len(waypoints) > 2
 
 
 def test_an_open_field_path_prunes_to_its_two_ends():
