@@ -20,7 +20,8 @@ def escape(blocked: np.ndarray, cost: np.ndarray | None, rows: int, cols: int, s
 
 def line_free(blocked: np.ndarray, rows: int, cols: int, r0: int, c0: int, r1: int, c1: int) -> bool: ...
 
-def prune(blocked: np.ndarray, rows: int, cols: int, cells: np.ndarray, first: int) -> bytes: ...
+def prune(blocked: np.ndarray, rows: int, cols: int, cells: np.ndarray, first: int,
+          cost: np.ndarray | None = None) -> bytes: ...
 
 def release() -> None:
     """Free the reused search workspace."""
