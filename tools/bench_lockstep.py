@@ -51,22 +51,34 @@ TARGET_X = 50.0
 
 
 class Digest:
-    """Every node output in order, with the sim time of its pass."""
+    """Every node output in order, with the sim time of its pass.
+
+    The flight only keeps (now, outputs) pairs; `finish` hashes them after
+    the CPU clock stopped, so the factor measures the flight, not the
+    digest's repr and SHA-256 (the outputs are frozen dataclasses)."""
 
     def __init__(self) -> None:
         self.setpoints = hashlib.sha256()
         self.count = 0
+        self._passes: list = []
 
     def wrap(self, node) -> None:
         tick = node.tick
+        keep = self._passes.append
 
         def recorded(now: float):
             out = tick(now)
+            if out:
+                keep((now, tuple(out)))
+            return out
+        node.tick = recorded
+
+    def finish(self) -> None:
+        for now, out in self._passes:
             for item in out:
                 self.setpoints.update(f"{now!r} {item!r}\n".encode())
                 self.count += 1
-            return out
-        node.tick = recorded
+        self._passes = []
 
 
 def report_digest(report: dict) -> str:
@@ -113,6 +125,7 @@ def fly_once(scenario, flavor: str, kwargs: dict, direct: bool, profile: bool):
         cpu = time.process_time() - cpu
     finally:
         lockstep.Node = original
+    digest.finish()
     return result, cpu, digest, profiler
 
 
