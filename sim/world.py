@@ -31,7 +31,6 @@ autopilot.
 from __future__ import annotations
 
 import collections
-import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
@@ -288,7 +287,7 @@ class World:
             if observations:
                 epoch = self.epoch_s
                 self._send([Outgoing(None, observation_to_animal_track(
-                    dataclasses.replace(o, time_s=o.time_s + epoch) if epoch else o)) for o in observations],
+                    o.at_time(o.time_s + epoch) if epoch else o)) for o in observations],
                            component=self.detector_component_id)
         if self.endpoints:
             outgoing = ap.tick_fields(now)

@@ -57,6 +57,14 @@ class AnimalObservation:
     frame: PositionFrame = PositionFrame.LOCAL_NED
     source_component: int = 0      # MAVLink component that sent it (0 = unknown)
 
+    def at_time(self, time_s: float) -> AnimalObservation:
+        """The same report stamped `time_s` (dataclasses.replace, without its
+        per-field introspection: every detector report goes through this)."""
+        return AnimalObservation(time_s, self.track_id, self.species, self.north_m, self.east_m, self.down_m,
+                                 self.v_north_m_s, self.v_east_m_s, self.v_down_m_s, self.position_sigma_m,
+                                 self.velocity_sigma_m_s, self.confidence, self.alert_radius_override_m,
+                                 self.lost, self.frame, self.source_component)
+
 
 @dataclass(frozen=True)
 class Setpoint:

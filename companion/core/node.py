@@ -14,7 +14,6 @@ the autopilot's own failsafes, set for a silent companion: companion.core.guard.
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import math
 from collections import Counter
@@ -161,7 +160,7 @@ class Node:
         if source[1] not in self.config.link.detector_component_ids:
             self.counters["track_from_unknown_component"] += 1
             return
-        obs = dataclasses.replace(obs, time_s=self._detector_clocks.to_ours(source[1], obs.time_s, now))
+        obs = obs.at_time(self._detector_clocks.to_ours(source[1], obs.time_s, now))
         result = self.tracks.update(obs, now)
         if isinstance(result, TrackRejected):
             self.counters[f"track_rejected_{result.reason}"] += 1

@@ -62,7 +62,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -289,7 +289,7 @@ def _disc_cells(grid: GridSpec, discs: Sequence[Disc]) -> tuple[np.ndarray, np.n
 
 
 def _grown(discs: tuple[Disc, ...], margin_m: float) -> tuple[Disc, ...]:
-    return tuple(replace(d, radius_m=d.radius_m + margin_m) for d in discs) if margin_m > 0 else discs
+    return tuple(Disc(d.north_m, d.east_m, d.radius_m + margin_m, d.time_s, d.key) for d in discs) if margin_m > 0 else discs
 
 
 def _discs_at(grid: GridSpec, discs: Sequence[Disc], vehicle: tuple[float, float, float]) -> set[tuple[int, int]]:
