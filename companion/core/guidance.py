@@ -124,6 +124,7 @@ class Guidance:
         self._last_yaw: tuple[float, float] | None = None       # (time_s, yaw_rad) commanded
         self._ring: tuple[float, float] | None = None           # (time_s, cap) last inside a caution ring
         self._held_down: float | None = None                    # the altitude held near animals (NED down)
+        self._path: tuple = (None, None)                        # (waypoints, its (pts, cum)): _polyline
 
     @classmethod
     def from_config(cls, config: CompanionConfig) -> Guidance:
@@ -150,9 +151,8 @@ class Guidance:
         cfg = self.config
         zones = plan.zones if zones is None else zones
         waypoints = np.asarray(plan.waypoints_ned, dtype=float)
-        pts = waypoints[:, :2]
+        pts, cum = self._polyline(waypoints)
         here = np.array([vehicle.north_m, vehicle.east_m])
-        cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T)))) if len(pts) > 1 else np.zeros(1)
         s0 = project(pts, cum, here)
         total = float(cum[-1])
         remaining = max(total - s0, 0.0)
@@ -189,6 +189,17 @@ class Guidance:
         reaches = bool(getattr(plan, "reaches_goal", True))
         return GuidanceOutput(self.clamp(setpoint), speed, why, remaining, at_end,
                               at_end and reaches, at_end and not reaches, held, nearest)
+
+    def _polyline(self, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The path's horizontal points and cumulative lengths, worked out once
+        per plan (setpoints outnumber plans): kept while the same read-only
+        waypoints come back."""
+        if waypoints is self._path[0]:
+            return self._path[1]
+        pts = waypoints[:, :2]
+        cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T)))) if len(pts) > 1 else np.zeros(1)
+        self._path = (waypoints if not waypoints.flags.writeable else None, (pts, cum))
+        return pts, cum
 
     def _path_speed(self, remaining_m: float) -> tuple[float, str]:
         """Cruise, within max_speed_m_s and the braking curve to the path's end."""

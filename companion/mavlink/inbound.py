@@ -44,7 +44,10 @@ Translated: TypeAlias = InboundValue | Rejected
 
 
 def all_finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
+    for v in values:            # a loop, not all(generator): every telemetry message passes here
+        if not math.isfinite(v):
+            return False
+    return True
 
 
 # ---- ANIMAL_TRACK -> AnimalObservation ------------------------------------
