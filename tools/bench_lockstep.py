@@ -23,7 +23,14 @@ the setpoints and the report unchanged too (the wire byte counters aside).
     .venv/bin/python tools/bench_lockstep.py [--flavor px4|ardupilot|both]
         [--family NAME --seed N] [--repeat 1] [--profile] [--direct]
 
-Target: >= 50x real time per core (issue 10 item 6).
+Target: >= 50x real time per core (issue 10 item 6). Not reached: measured
+32.9x `--direct` at 97037f9 (branch thru2) against 32.3x at f07b446,
+best of `--repeat 2`, both flavors, a 2-core machine with a sweep on both
+cores (load ~4): within that noise. Where the time goes (process-time split
+of the px4 flight): SITL World.step ~40 % (controller 8.6 us and dynamics
+3.8 us of a ~50 us step, tools/bench_physics.py; the judge, streams, report,
+detector and wind the rest), Planner.plan ~30 % (the compiled A* ~45 % of it,
+the cost layers, zones and sweep), Node.tick ~13 % (Guidance.follow ~10 %).
 """
 
 from __future__ import annotations
