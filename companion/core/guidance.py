@@ -124,7 +124,8 @@ class Guidance:
         self._last_yaw: tuple[float, float] | None = None       # (time_s, yaw_rad) commanded
         self._ring: tuple[float, float] | None = None           # (time_s, cap) last inside a caution ring
         self._held_down: float | None = None                    # the altitude held near animals (NED down)
-        self._path: tuple = (None, None)                        # (waypoints, its (pts, cum)): _polyline
+        # _polyline's memo: (the read-only waypoints, (their points, cumulative lengths))
+        self._path: tuple[np.ndarray | None, tuple[np.ndarray, np.ndarray]] = (None, (np.zeros((0, 2)), np.zeros(0)))
 
     @classmethod
     def from_config(cls, config: CompanionConfig) -> Guidance:
