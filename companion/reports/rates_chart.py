@@ -37,7 +37,7 @@ class Panel:
     rates: Sequence[Rate]
 
 
-def _colour(config: str, order: list[str]) -> tuple[int, int, int]:
+def config_colour(config: str, order: list[str]) -> tuple[int, int, int]:
     if config in CONFIG_COLOURS:
         return CONFIG_COLOURS[config]
     others = [c for c in order if c not in CONFIG_COLOURS]
@@ -63,7 +63,7 @@ def rates_chart(panels: Sequence[Panel], path: str | Path, title: str = "") -> P
         _axis(d, font, panel.title, x0, top, top + len(groups) * group_px)
         for rate in panel.rates:
             y = top + groups.index(rate.group) * group_px + configs.index(rate.config) * BAR_PX
-            colour = _colour(rate.config, configs)
+            colour = config_colour(rate.config, configs)
             d.rectangle((x0, y + 2, x0 + PANEL_PX * rate.value, y + BAR_PX - 2), fill=colour)
             lo, hi, mid = x0 + PANEL_PX * rate.low, x0 + PANEL_PX * rate.high, y + BAR_PX // 2
             d.line((lo, mid, hi, mid), fill="black")
@@ -87,7 +87,7 @@ def _axis(d: ImageDraw.ImageDraw, font: ImageFont.ImageFont, title: str, x0: int
 
 def _legend(d: ImageDraw.ImageDraw, font: ImageFont.ImageFont, configs: list[str], x: int, y: int) -> None:
     for config in configs:
-        d.rectangle((x, y, x + 12, y + 12), fill=_colour(config, configs))
+        d.rectangle((x, y, x + 12, y + 12), fill=config_colour(config, configs))
         d.text((x + 16, y), config, fill="black", font=font)
         x += 24 + 8 * len(config)
     d.text((x + 8, y), "whiskers: Wilson 95 % interval", fill="black", font=font)

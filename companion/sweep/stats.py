@@ -1,5 +1,5 @@
 """What a sweep's records say: Wilson 95 % intervals and one summary row per
-(family, config), written as OUT/summary.md with a chart of the rates (OUT/rates.png),
+(family, config), written as OUT/summary.md with charts of the rates (OUT/rates.png) and flight times (OUT/times.png),
 the paper's Table 1 trend paired on seeds (companion.sweep.paired) and the
 worst flight of each (family, config) with its map (companion.sweep.worst).
 
@@ -18,12 +18,14 @@ from pathlib import Path
 from typing import Any
 
 from companion.reports.rates_chart import Panel, Rate, rates_chart
+from companion.reports.times_chart import FlightTime, times_chart
 from companion.sweep.paired import trend_markdown
 from companion.sweep.worst import worst_markdown
 
 Z_95 = 1.959963984540054
 SUMMARY_FILE = "summary.md"
 CHART_FILE = "rates.png"
+TIMES_FILE = "times.png"
 
 
 @dataclass(frozen=True)
@@ -140,7 +142,8 @@ def summary_markdown(rows: list[Summary]) -> str:
 
 def write_summary(records: Iterable[dict[str, Any]], out_dir: str | Path) -> Path:
     """OUT/summary.md, and OUT/rates.png (completion and disturbed-flight
-    rates with their intervals) linked from it; then the paper's trend and
+    rates with their intervals) and OUT/times.png (every flight's time to
+    complete, per family and config) linked from it; then the paper's trend and
     the worst flights, their maps linked where OUT/worst/ has them."""
     records = list(records)
     rows = summarize(records)
@@ -153,7 +156,11 @@ def write_summary(records: Iterable[dict[str, Any]], out_dir: str | Path) -> Pat
                            [Rate(s.family, s.config, s.disturbed_flights / s.flights, s.disturbed.low,
                                  s.disturbed.high) for s in rows])],
                     Path(out_dir) / CHART_FILE, title=f"{sum(s.flights for s in rows)} flights")
-        chart = f"\n![completion and disturbed-flight rates]({CHART_FILE})\n"
+        times_chart([FlightTime(r["family"], r["config"], r.get("mission_time_s") or r["flight_time_s"],
+                                bool(r["completed"] and r.get("mission_time_s"))) for r in records],
+                    Path(out_dir) / TIMES_FILE, title="time to complete the survey, every flight")
+        chart = (f"\n![completion and disturbed-flight rates]({CHART_FILE})\n"
+                 f"\n![flight-time distributions]({TIMES_FILE})\n")
     sections = [s for s in (trend_markdown(records), worst_markdown(records, out_dir)) if s]
     path.write_text("\n".join([summary_markdown(rows) + chart, *sections]))
     return path

@@ -69,6 +69,7 @@ def test_a_tiny_sweep_stores_every_flight_once_and_maps_the_worst(tmp_path):
     summary = (tmp_path / "summary.md").read_text()
     assert "| tiny | ours | 2 |" in summary and "| tiny | paper1 | 2 |" in summary
     assert (tmp_path / "rates.png").stat().st_size > 0 and "rates.png" in summary
+    assert (tmp_path / "times.png").stat().st_size > 0 and "times.png" in summary
     # And the paper's trend is compared paired on the seeds, classic (n = 0) against paper1 (n = 1)
     assert "| classic (n = 0) | paper1 (n = 1) | 2 |" in summary
     # And each config's worst flight (none completed in 30 s: the lower seed) has its map, linked
