@@ -25,6 +25,7 @@ companion.sweep.generate draws ordinary SITL scenarios from.
     wind:     {speed_m_s: {...}, gust_sigma_m_s: {...}}
     clearance_margin_m: 20
     max_redraws: 200
+    grid_cell_m: 10                   # optional: the planner's cell for this family (the paper's coarse grids)
 
 Every problem is a ConfigError naming the file and the dotted key.
 """
@@ -246,6 +247,7 @@ class Family:
     max_redraws: int = 200
     enclosure: Enclosure | None = None
     corridors: Corridors | None = None
+    grid_cell_m: float | None = None     # planner.cell_m for this family's flights (None: the config's)
     file: str = field(default="<family>", compare=False)
 
     def __post_init__(self) -> None:
@@ -257,6 +259,8 @@ class Family:
             raise InvalidInput("survey_box_half_m", self.survey_box_half_m, "must be > 0")
         if self.max_redraws < 0:
             raise InvalidInput("max_redraws", self.max_redraws, "must be >= 0")
+        if self.grid_cell_m is not None and not (math.isfinite(self.grid_cell_m) and self.grid_cell_m > 0):
+            raise InvalidInput("grid_cell_m", self.grid_cell_m, "must be a finite number of metres > 0")
         if self.corridors is not None and not self.corridors.may_close_until_s < self.time_limit_s:
             raise InvalidInput("corridors.may_close_until_s", self.corridors.may_close_until_s,
                                f"must be below time_limit_s ({self.time_limit_s:g})")

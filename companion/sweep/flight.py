@@ -13,6 +13,8 @@ the same with the paper's n = 0 planning (`planner.classic`); "paper1" and
 "paper2" the paper's improved A* with n = 1 and 2 (`planner.paper_n`: each
 animal blocks the cross of n cells about its own, companion.core.own_cells).
 All four search the same way (`planner.mode`), so they differ in n alone.
+A family's `grid_cell_m` sets the planner's cell for all of them (the
+paper's grid cases: n cells is a distance only on a coarse grid).
 """
 
 from __future__ import annotations
@@ -30,17 +32,27 @@ import numpy as np
 from companion.app.lockstep import EPOCH_S, companion_time, fly
 from companion.configfiles.loader import load_config
 from companion.configfiles.paths import default_config_path
+from companion.core.config import CompanionConfig
 from companion.reports.demo_report import build_report
 from companion.reports.flight_monitor import FlightMonitor
-from companion.sweep.family import load_family
+from companion.sweep.family import Family, load_family
 from companion.sweep.generate import draw
 from sim.scenario import scenario_from_mapping
 
-# name -> what it changes in the shipped config's planner section
 # What a flight's record may differ in from run to run: wall-clock timings.
 TIMING_FIELDS = ("wall_s", "plan_median_ms", "plan_p99_ms")
+# name -> what it changes in the shipped config's planner section
 CONFIGS: dict[str, dict[str, Any]] = {"ours": {}, "classic": {"classic": True},
                                       "paper1": {"paper_n": 1}, "paper2": {"paper_n": 2}}
+
+
+def flight_config(shipped: CompanionConfig, family: Family, config_name: str) -> CompanionConfig:
+    """The shipped config with the named planner changes (CONFIGS; KeyError
+    if unknown) and the family's own grid cell (the paper's coarse cells)."""
+    changes = dict(CONFIGS[config_name])
+    if family.grid_cell_m is not None:
+        changes["cell_m"] = family.grid_cell_m
+    return replace(shipped, planner=replace(shipped.planner, **changes))
 
 
 @dataclass(frozen=True)
@@ -58,11 +70,10 @@ def fly_one(family_path: str, seed: int, config_name: str, time_limit_s: float |
 def fly_flight(family_path: str, seed: int, config_name: str, time_limit_s: float | None = None, *,
                with_map: bool = False) -> Flight:
     """fly_one's flight; `with_map`: also watched for its map (slower)."""
-    planner_changes = CONFIGS[config_name]
     started = time.perf_counter()
     loaded = load_config(default_config_path())
-    config = replace(loaded.config, planner=replace(loaded.config.planner, **planner_changes))
     family = load_family(family_path, loaded.species)
+    config = flight_config(loaded.config, family, config_name)
     mapping = draw(family, seed, loaded.species)
     scenario = scenario_from_mapping(mapping, file=family.file, species_table=loaded.species)
     plan_ms: list[float] = []

@@ -10,17 +10,20 @@ import numpy as np
 import pytest
 import yaml
 
+from companion.configfiles.loader import load_config
+from companion.configfiles.paths import default_config_path
 from companion.configfiles.reader import load_species, load_yaml
 from companion.core.errors import ConfigError
 from companion.sweep.corridors import corridors_open
 from companion.sweep.family import Corridors, families_dir, family_from_mapping, load_family
+from companion.sweep.flight import flight_config
 from companion.sweep.generate import SAMPLE_STEP_S, draw, solvable, true_paths
 from sim.scenario import scenario_from_mapping
 
 SEEDS = range(20)
 NEW_SEEDS = range(3)     # the later families: fewer seeds keep the file fast (dense_walkers is ~0.5 s a draw)
 FIRST_THREE = {"crossing_herds", "slow_walkers", "charging"}
-NEW = {"dense_walkers", "mixed_groups", "enclosed_goal", "lossy_detectors", "windy", "fast_survey"}
+NEW = {"dense_walkers", "mixed_groups", "enclosed_goal", "lossy_detectors", "windy", "fast_survey", "paper_grid"}
 FAMILY_FILES = sorted(families_dir().glob("*.yaml"))
 TABLE = load_species()
 
@@ -39,7 +42,7 @@ def _points(mapping: dict) -> list[tuple[float, float]]:
     return [(0.0, 0.0)] + [(w["north_m"], w["east_m"]) for w in mapping["mission"]["waypoints"]]
 
 
-def test_the_nine_families_ship():
+def test_the_ten_families_ship():
     assert {p.stem for p in FAMILY_FILES} == FIRST_THREE | NEW
 
 
@@ -210,6 +213,13 @@ def test_fast_survey_cruises_8_to_10_m_s_and_the_companion_accepts_it():
         assert 8.0 <= scenario.mission.cruise_speed_m_s <= 10.0
 
 
+def test_the_paper_grid_cases_plan_lone_standing_animals_on_10_m_cells():
+    assert _family("paper_grid").grid_cell_m == 10.0
+    for mapping in _draws("paper_grid"):
+        assert len(mapping["mission"]["waypoints"]) == 2          # one transect: home, then its far end
+        assert all(a["motion"]["model"] == "static" and "members" not in a for a in mapping["animals"])  # lone
+
+
 @pytest.mark.parametrize("stem, edit, key", [
     ("mixed_groups", lambda d: d["herds"].update(mix_within_herd=1.5), "herds.mix_within_herd"),
     ("dense_walkers", lambda d: d["placement"].update(along_leg_fraction={"min": 0.2, "max": 1.2}),
@@ -223,6 +233,7 @@ def test_fast_survey_cruises_8_to_10_m_s_and_the_companion_accepts_it():
     ("enclosed_goal", lambda d: d["enclosure"].update(ring=3), "enclosure.ring"),
     ("lossy_detectors", lambda d: d["detector"].update(false_track_rate_hz={"min": -1, "max": 0}),
      "detector.false_track_rate_hz.min"),
+    ("paper_grid", lambda d: d.update(grid_cell_m=0), "grid_cell_m"),
 ])
 def test_a_bad_new_key_names_file_and_key(stem, edit, key):
     data = copy.deepcopy(load_yaml(families_dir() / f"{stem}.yaml"))
@@ -244,3 +255,14 @@ def test_a_bad_family_file_on_disk_is_named_by_its_full_path(tmp_path):
     with pytest.raises(ConfigError) as info:
         load_family(path, TABLE)
     assert info.value.file == str(path) and info.value.key == "species.dodo"
+
+
+@pytest.mark.parametrize("config_name", ["ours", "classic", "paper1", "paper2"])
+def test_every_config_flies_a_family_on_its_own_grid_cell(config_name):
+    # Given the shipped config (2 m cells) and the paper's grid family (10 m cells)
+    shipped = load_config(default_config_path()).config
+    # When a sweep config is made for one of its flights
+    config = flight_config(shipped, _family("paper_grid"), config_name)
+    # Then it plans on the family's cells, and a family without its own keeps the shipped ones
+    assert config.planner.cell_m == 10.0
+    assert flight_config(shipped, _family("charging"), config_name).planner.cell_m == shipped.planner.cell_m
