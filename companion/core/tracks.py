@@ -13,15 +13,6 @@ Time: `AnimalObservation.time_s` must be on the caller's clock (the one `now`
 is on). The node maps the message's time (or its arrival time when the
 message says 0 = unknown) onto that clock before calling `update`.
 
-A report flagged lost (the detector lost sight of the animal) ends no track:
-the animal is still somewhere near its last estimate, so the track stays as
-it was, its uncertainty growing with age, until track_timeout_s. A tracker
-gives an animal it sees again a new id; dropping the old track at once made
-an animal at the edge of the detector's range blink in and out of the plan
-(sweep enclosed_goal seed 4: the route round a ring of elephants flipped
-sides at each blink and the drone dithered for 1000 s). Until the old track
-expires the animal is counted twice, which only errs on the safe side.
-
 Every observation is validated before it is used; a rejected one is counted
 by reason (`rejections`), logged, and changes nothing:
 
@@ -92,7 +83,7 @@ _JUMP_SLACK_M = 2.0
 class Accepted:
     key: tuple[int, int]        # (source component, track id)
     new: bool = False           # first report of this track
-    lost: bool = False          # the report said lost: the track is kept as it was until it times out
+    dropped: bool = False       # the report said lost: the track is gone
 
 
 @dataclass(frozen=True)
@@ -197,7 +188,8 @@ class TrackTable:
         if old is not None and now - old.obs.time_s > self.config.track_timeout_s:
             old = None      # timed out: the same whether or not expire() ran yet
         if obs.lost:
-            return Accepted(key, new=False, lost=True)
+            self._tracks.pop(key, None)
+            return Accepted(key, new=False, dropped=True)
         if old is not None:
             if obs.time_s < old.obs.time_s:
                 return self._reject("out_of_order", f"t={obs.time_s:.3f} < {old.obs.time_s:.3f}", obs=obs)
@@ -254,7 +246,7 @@ class TrackTable:
     def material_change(self, at_s: float) -> str | None:
         """Why the tracks differ materially from the last `mark_planned`, or None.
 
-        Material: a new track, a track gone (expired), a predicted
+        Material: a new track, a track gone (lost or expired), a predicted
         position at `at_s` more than replan_move_m from what the planned
         snapshot predicts for the same time, or a velocity change above
         replan_velocity_m_s. Before any plan, any track is material."""

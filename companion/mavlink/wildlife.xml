@@ -21,7 +21,7 @@
     <enum name="ANIMAL_TRACK_FLAGS" bitmask="true">
       <description>Status bits of an ANIMAL_TRACK.</description>
       <entry value="1" name="ANIMAL_TRACK_FLAGS_LOST">
-        <description>The detector has lost sight of this track's animal (out of range, occluded): no more reports will come for this id. Position fields repeat the last estimate. The animal is still near it: a receiver keeps the track, its uncertainty growing, until its own track timeout.</description>
+        <description>The detector has lost this track: the receiver drops it now instead of waiting for it to time out. Position fields repeat the last estimate.</description>
       </entry>
       <entry value="2" name="ANIMAL_TRACK_FLAGS_COASTED">
         <description>No fresh detection backs this report: the position is the tracker's prediction. Informational; pos_std should already reflect the extra uncertainty.</description>

@@ -130,31 +130,13 @@ def test_rejections_are_counted_per_reason(table):
     assert table.rejections == {"non_finite": 3, "bad_confidence": 1}
 
 
-def test_a_lost_track_is_remembered_where_it_was_until_it_times_out(table):
-    # Given a track at 100 m north
-    table.update(obs(0.0, north=100.0), 0.0)
+def test_lost_flag_drops_the_track_at_once(table):
+    # Given a track
+    table.update(obs(0.0), 0.0)
 
-    # When its detector says it lost sight of the animal (the report repeats the last estimate)
-    assert table.update(obs(0.5, north=100.0, lost=True), 0.5) == Accepted((0, 1), lost=True)
-
-    # Then the animal is still planned around, its uncertainty growing with age, until the timeout
-    (kept,) = table.predict(3.0)
-    assert (kept.north_m, kept.key) == (100.0, (0, 1))
-    assert kept.sigma_m > table.predict(0.5)[0].sigma_m
-    table.expire(6.0)
+    # When its detector says it is lost, the track is dropped at once
+    assert table.update(obs(0.5, lost=True), 0.5) == Accepted((0, 1), dropped=True)
     assert len(table) == 0
-
-
-def test_an_animal_seen_again_under_a_new_id_is_kept_twice_until_the_old_track_expires(table):
-    # Given a track the detector lost, and the same animal seen again under a new id
-    table.update(obs(0.0, north=100.0), 0.0)
-    table.update(obs(0.5, north=100.0, lost=True), 0.5)
-    table.update(obs(2.0, north=101.0, track_id=2), 2.0)
-
-    # Then both stand for it (the safe side) until the old one times out
-    assert {a.key for a in table.predict(2.0)} == {(0, 1), (0, 2)}
-    table.expire(5.5)
-    assert {a.key for a in table.predict(5.5)} == {(0, 2)}
 
 
 def test_track_expires_after_track_timeout(table):
@@ -261,18 +243,16 @@ class TestMaterialChange:
         # Then that new track is a material change
         assert table.material_change(0.5) == "new track 2"
 
-    def test_a_lost_report_is_no_material_change_but_the_expiry_is(self, table):
+    def test_lost_track_is_material(self, table):
         # Given a track that was planned around
         table.update(obs(0.0), 0.0)
         table.mark_planned(0.0)
 
-        # When its detector loses it, nothing changes for the plan
+        # When it is lost
         table.update(obs(0.5, lost=True), 0.5)
-        assert table.material_change(0.5) is None
 
-        # Then its expiry is a material change
-        table.expire(6.0)
-        assert table.material_change(6.0) == "track 1 gone"
+        # Then that is a material change
+        assert table.material_change(0.5) == "track 1 gone"
 
     def test_moving_more_than_the_threshold_off_the_prediction_is_material(self, table):
         # Given a still animal that was planned around
