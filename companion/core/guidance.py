@@ -13,15 +13,11 @@ Following a path
   point on the path `speed × lead_time_s` ahead of the projection. The motion
   is carried by the feed-forward (PX4 and ArduPilot add gain × position error
   to it), so the position error stays small and the achieved speed stays near
-  the commanded one. This is how the speed cap holds on the vehicle, not only
-  in the setpoint: a far position target alone would be flown at the
-  autopilot's own speed (ArduPilot WPNAV_SPEED, PX4 MPC_XY_CRUISE). ArduPilot
-  GUIDED takes position + velocity (+ acceleration) in one
-  SET_POSITION_TARGET_LOCAL_NED, all three axes of each (ardupilot.org/dev/docs/
-  copter-commands-in-guided-mode.html); in PX4 offboard the velocity of a
-  position + velocity setpoint is the controller's feed-forward
-  (mavlink/MAVSDK#1532, PX4 maintainers). The SITL models both the same way
-  (sim/autopilot), and the sweep checks the judge's speed, not the setpoint.
+  the commanded one: the speed cap holds on the vehicle (a far target alone
+  is flown at WPNAV_SPEED / MPC_XY_CRUISE). ArduPilot GUIDED takes position +
+  velocity in one SET_POSITION_TARGET_LOCAL_NED (ardupilot.org/dev/docs/copter-
+  commands-in-guided-mode.html); PX4 offboard treats that velocity as the
+  controller's feed-forward (mavlink/MAVSDK#1532). The SITL does the same.
 * Speed = the smallest of: cruise; max_speed_m_s; a braking curve to the
   path's end (v = sqrt(2 a d)); inside or approaching any animal's caution
   ring, approach_speed_fraction × its (group's) max approach speed (the
