@@ -70,9 +70,9 @@ def times_chart(times: Sequence[FlightTime], path: str | Path, title: str = "") 
 
 
 def _nice_ceiling(value_s: float) -> float:
-    """The axis end: the next 1, 2 or 5 x 10^k seconds above the longest flight."""
+    """The axis end: the next 1, 2, 2.5 or 5 x 10^k seconds at or above the longest flight."""
     exponent = 10 ** math.floor(math.log10(max(value_s, 1.0)))
-    return next(m * exponent for m in (1, 2, 5, 10) if m * exponent >= value_s)
+    return next(m * exponent for m in (1, 2, 2.5, 5, 10) if m * exponent >= value_s)
 
 
 def _axis(d: ImageDraw.ImageDraw, font: ImageFont.ImageFont, span_s: float, top: int, bottom: int) -> None:
