@@ -766,48 +766,14 @@ py_escape(PyObject *self, PyObject *args)
  * (r0, c0) and (r1, c1): every cell the segment touches, and at an exact
  * corner crossing all four cells around the corner. Row boundary i (1..nr)
  * is crossed at t = (i - 1/2) / nr, column boundary j at (j - 1/2) / nc;
- * comparing (2i - 1) * nc with (2j - 1) * nr keeps it in exact integers. */
-static int
-segment_free(const unsigned char *blk, Py_ssize_t cols, Py_ssize_t r0, Py_ssize_t c0,
-             Py_ssize_t r1, Py_ssize_t c1)
-{
-    const long long nr = r1 > r0 ? r1 - r0 : r0 - r1;
-    const long long nc = c1 > c0 ? c1 - c0 : c0 - c1;
-    const Py_ssize_t sr = r1 > r0 ? 1 : -1, sc = c1 > c0 ? 1 : -1;
-    Py_ssize_t r = r0, c = c0;
-    if (blk[r * cols + c])
-        return 0;
-    long long i = 1, j = 1;
-    while (i <= nr || j <= nc) {
-        long long a = i <= nr ? (2 * i - 1) * nc : LLONG_MAX;
-        long long b = j <= nc ? (2 * j - 1) * nr : LLONG_MAX;
-        if (a < b) {
-            r += sr;
-            i++;
-        }
-        else if (b < a) {
-            c += sc;
-            j++;
-        }
-        else { /* through a corner: the two side cells count too */
-            if (blk[(r + sr) * cols + c] || blk[r * cols + c + sc])
-                return 0;
-            r += sr;
-            c += sc;
-            i++;
-            j++;
-        }
-        if (blk[r * cols + c])
-            return 0;
-    }
-    return 1;
-}
-
-/* The same traversal, pricing the segment as the search prices moves, but
- * exactly: its length (in cells) times (1 + cost) of each cell, split by the
- * parameter t at which the segment enters and leaves the cell (a corner
- * crossing spends no length in the two side cells, which must still be free).
- * Returns -1 when the segment touches a blocked cell; blk NULL: nothing is. */
+ * comparing (2i - 1) * nc with (2j - 1) * nr keeps it in exact integers.
+ *
+ * With a cost layer it also prices the segment as the search prices moves,
+ * but exactly: its length (in cells) times (1 + cost) of each cell, split by
+ * the parameter t at which the segment enters and leaves the cell (a corner
+ * crossing spends no length in the two side cells, which must still be
+ * free). Returns -1 when the segment touches a blocked cell (blk NULL:
+ * nothing is), else its price (cost NULL: 0, only freedom is asked). */
 static double
 segment_cost(const unsigned char *blk, const void *cost, int kind, Py_ssize_t cols, Py_ssize_t r0,
              Py_ssize_t c0, Py_ssize_t r1, Py_ssize_t c1)
@@ -823,9 +789,11 @@ segment_cost(const unsigned char *blk, const void *cost, int kind, Py_ssize_t co
     while (i <= nr || j <= nc) {
         long long a = i <= nr ? (2 * i - 1) * nc : LLONG_MAX;
         long long b = j <= nc ? (2 * j - 1) * nr : LLONG_MAX;
-        double t = a <= b ? (double)(2 * i - 1) / (double)(2 * nr) : (double)(2 * j - 1) / (double)(2 * nc);
-        sum += (t - t_prev) * (1.0 + cell_cost(cost, kind, r * cols + c));
-        t_prev = t;
+        if (cost != NULL) {
+            double t = a <= b ? (double)(2 * i - 1) / (double)(2 * nr) : (double)(2 * j - 1) / (double)(2 * nc);
+            sum += (t - t_prev) * (1.0 + cell_cost(cost, kind, r * cols + c));
+            t_prev = t;
+        }
         if (a < b) {
             r += sr;
             i++;
@@ -834,7 +802,7 @@ segment_cost(const unsigned char *blk, const void *cost, int kind, Py_ssize_t co
             c += sc;
             j++;
         }
-        else {
+        else { /* through a corner: the two side cells count too */
             if (blk != NULL && (blk[(r + sr) * cols + c] || blk[r * cols + c + sc]))
                 return -1.0;
             r += sr;
@@ -845,8 +813,17 @@ segment_cost(const unsigned char *blk, const void *cost, int kind, Py_ssize_t co
         if (blk != NULL && blk[r * cols + c])
             return -1.0;
     }
+    if (cost == NULL)
+        return 0.0;
     sum += (1.0 - t_prev) * (1.0 + cell_cost(cost, kind, r * cols + c));
     return sum * sqrt((double)(nr * nr + nc * nc));
+}
+
+static int
+segment_free(const unsigned char *blk, Py_ssize_t cols, Py_ssize_t r0, Py_ssize_t c0, Py_ssize_t r1,
+             Py_ssize_t c1)
+{
+    return segment_cost(blk, NULL, COST_NONE, cols, r0, c0, r1, c1) >= 0.0;
 }
 
 /* May the pruned path go straight from cells[a] to cells[b]? Free, and with a

@@ -21,9 +21,10 @@ def grid(picture: str) -> np.ndarray:
     return np.array([[ch == "#" for ch in line] for line in lines], dtype=bool)
 
 
-def touches(a, b, cell) -> bool:
-    """Exact geometry: does the segment between the centres of cells a and b
-    meet the closed unit square of `cell`? (Liang-Barsky with fractions.)"""
+def clip(a, b, cell) -> tuple[Fraction, Fraction] | None:
+    """Exact geometry: the parameter interval [t0, t1] of the segment between
+    the centres of cells a and b inside the closed unit square of `cell`
+    (Liang-Barsky with fractions), or None when it misses the square."""
     t0, t1 = Fraction(0), Fraction(1)
     for axis in (0, 1):
         p = Fraction(2 * a[axis] + 1, 2)
@@ -31,27 +32,22 @@ def touches(a, b, cell) -> bool:
         lo, hi = cell[axis], cell[axis] + 1
         if d == 0:
             if not lo <= p <= hi:
-                return False
+                return None
             continue
         ta, tb = (lo - p) / d, (hi - p) / d
         t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
-    return t0 <= t1
+    return (t0, t1) if t0 <= t1 else None
+
+
+def touches(a, b, cell) -> bool:
+    """Does the segment meet the closed square of `cell` (a corner counts)?"""
+    return clip(a, b, cell) is not None
 
 
 def crossing(a, b, cell) -> Fraction:
-    """Exact geometry: the share of the segment a-b inside the unit square of `cell`."""
-    t0, t1 = Fraction(0), Fraction(1)
-    for axis in (0, 1):
-        p = Fraction(2 * a[axis] + 1, 2)
-        d = Fraction(b[axis] - a[axis])
-        lo, hi = cell[axis], cell[axis] + 1
-        if d == 0:
-            if not lo <= p <= hi:
-                return Fraction(0)
-            continue
-        ta, tb = (lo - p) / d, (hi - p) / d
-        t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
-    return max(t1 - t0, Fraction(0))
+    """The share of the segment a-b inside the unit square of `cell`."""
+    interval = clip(a, b, cell)
+    return Fraction(0) if interval is None else interval[1] - interval[0]
 
 
 def reference_leg_cost(cost, a, b) -> float:
