@@ -174,6 +174,11 @@ class TrackTable:
         self._tracks: dict[tuple[int, int], _Track] = {}
         self._rejections: dict[str, int] = {}
         self._planned: dict[tuple[int, int], PredictedAnimal] | None = None
+        # predict() is asked for the same time several times a tick (replan trigger,
+        # plan, mark_planned): the last answer, dropped whenever a track changes,
+        # and each track's own prediction at its report time, kept while the track is
+        self._last_prediction: tuple[float, tuple[PredictedAnimal, ...]] | None = None
+        self._bases: dict[tuple[int, int], tuple[_Track, PredictedAnimal]] = {}
         self._caps = {normalize_name(k): v for k, v in self.config.species_max_speed_m_s.items()}
 
     # --- input -----------------------------------------------------------------
@@ -188,7 +193,7 @@ class TrackTable:
         if old is not None and now - old.obs.time_s > self.config.track_timeout_s:
             old = None      # timed out: the same whether or not expire() ran yet
         if obs.lost:
-            self._tracks.pop(key, None)
+            self._forget(key)
             return Accepted(key, new=False, dropped=True)
         if old is not None:
             if obs.time_s < old.obs.time_s:
@@ -201,6 +206,7 @@ class TrackTable:
         history = old.roam if old else RoamHistory()
         roam = history.add(obs.time_s, *position, speed, window)
         meander = roam.meander(speed, window) if roam is not history else old.meander if old else None
+        self._last_prediction = None
         self._tracks[key] = _Track(obs, old.first_seen_s if old else now, position, velocity, variance,
                                    roam, meander)
         return Accepted(key, new=old is None)
@@ -209,7 +215,7 @@ class TrackTable:
         """Forget tracks whose last report is older than track_timeout_s; returns their keys."""
         gone = [k for k, t in self._tracks.items() if now - t.obs.time_s > self.config.track_timeout_s]
         for key in gone:
-            del self._tracks[key]
+            self._forget(key)
         if gone:
             log.info("tracks expired (no report for %.1f s): %s", self.config.track_timeout_s, gone)
         return gone
@@ -218,13 +224,20 @@ class TrackTable:
 
     def predict(self, at_s: float) -> tuple[PredictedAnimal, ...]:
         """Every live track (not yet timed out at `at_s`) extrapolated to `at_s`, sorted by key."""
+        last = self._last_prediction
+        if last is not None and last[0] == at_s:
+            return last[1]
         out = []
         for key in sorted(self._tracks):
             track = self._tracks[key]
             if at_s - track.obs.time_s > self.config.track_timeout_s:
                 continue
-            out.append(self._predicted(key, track).at(at_s))
-        return tuple(out)
+            base = self._bases.get(key)
+            if base is None or base[0] is not track:
+                base = self._bases[key] = (track, self._predicted(key, track))
+            out.append(base[1].at(at_s))
+        self._last_prediction = (at_s, tuple(out))
+        return self._last_prediction[1]
 
     def __len__(self) -> int:
         return len(self._tracks)
@@ -268,6 +281,11 @@ class TrackTable:
         return None
 
     # --- internals -------------------------------------------------------------
+
+    def _forget(self, key: tuple[int, int]) -> None:
+        self._tracks.pop(key, None)
+        self._bases.pop(key, None)
+        self._last_prediction = None
 
     def speed_cap_m_s(self, species: str) -> float:
         """The plausible-speed cap for a species (config per species, else global)."""

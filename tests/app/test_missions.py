@@ -1,6 +1,9 @@
 """Whole missions, sim and companion stepped together (companion.app.lockstep): the
 SITL's ground truth judges every flight, independent of what the companion
-believes. Given a scenario / When the companion flies it / Then ..."""
+believes. Given a scenario / When the companion flies it / Then ...
+
+The long missions fly `direct` (no MAVLink byte round-trip inbound): the same
+setpoints and report as over bytes (tests/app/test_lockstep.py), a fifth less CPU."""
 
 import dataclasses
 import math
@@ -27,7 +30,7 @@ def disturbed(report):
 @pytest.mark.parametrize("flavor", ["px4", "ardupilot"])
 def test_default_survey_completes_without_disturbing_any_animal(flavor):
     # When the companion flies the default survey past the elephant herd
-    result = fly(scenario("default"), flavor)
+    result = fly(scenario("default"), flavor, direct=True)
 
     # Then it completes the mission without disturbing any animal, and lands at home
     assert result.mission_complete, result.report["companion"]["events"][-5:]
@@ -43,7 +46,7 @@ BOTH = pytest.mark.parametrize("flavor", ["px4", "ardupilot"])
 def test_classic_astar_of_the_paper_disturbs_the_herd(flavor):
     """The paper's point, measured: n = 0 plans through the alert distance."""
     # When the survey is flown with the paper's classic A* (n = 0)
-    result = fly(scenario("default"), flavor, classic=True)
+    result = fly(scenario("default"), flavor, classic=True, direct=True)
 
     # Then it completes, but its path runs through the alert distance: the elephants are disturbed
     assert result.mission_complete
@@ -59,7 +62,7 @@ def test_classic_astar_of_the_paper_disturbs_the_herd(flavor):
 @BOTH
 def test_animal_walking_at_the_hovering_drone_makes_it_retreat(flavor):
     # When an animal walks at the drone hovering on its waypoint
-    result = fly(scenario("approaching_animal"), flavor, time_limit_s=300)
+    result = fly(scenario("approaching_animal"), flavor, time_limit_s=300, direct=True)
 
     # Then the drone moves away, saying so, and never lets it within its alert radius
     assert result.report["disturbances"] == 0, disturbed(result.report)
@@ -72,7 +75,7 @@ def test_animal_walking_at_the_hovering_drone_makes_it_retreat(flavor):
 @BOTH
 def test_goal_inside_an_alert_zone_waits_at_a_safe_point_then_completes(flavor):
     # When the survey's goal is inside an alert zone for a while
-    result = fly(scenario("goal_in_zone"), flavor)
+    result = fly(scenario("goal_in_zone"), flavor, direct=True)
 
     # Then the drone waits at a safe point, saying so, and completes once the zone clears, disturbing nobody
     events = [e["text"] for e in result.report["companion"]["events"]]
@@ -89,7 +92,7 @@ def test_noisy_late_and_dropping_detector_still_disturbs_nobody(flavor):
                                 latency_s=1.0, dropout_probability=0.4)
 
     # When an animal walks at the hovering drone
-    result = fly(dataclasses.replace(base, detector=harsh), flavor, time_limit_s=300)
+    result = fly(dataclasses.replace(base, detector=harsh), flavor, time_limit_s=300, direct=True)
 
     # Then nobody is disturbed, the drone stepped aside early enough to need no emergency and
     # kept the ring's speed, and it did not flip between escaping, waiting and following

@@ -139,6 +139,25 @@ def test_lost_flag_drops_the_track_at_once(table):
     assert len(table) == 0
 
 
+def test_a_prediction_asked_again_at_the_same_time_follows_every_change_of_the_table(table):
+    # Given a track predicted at t = 1 s
+    table.update(obs(0.0), 0.0)
+    (before,) = table.predict(1.0)
+
+    # When it is reported again, a second track appears, and the first is lost, each at t = 1 s
+    table.update(obs(1.0, north=102.0), 1.0)
+    (moved,) = table.predict(1.0)
+    table.update(obs(1.0, track_id=2, north=400.0), 1.0)
+    both = table.predict(1.0)
+    table.update(obs(1.0, lost=True), 1.0)
+
+    # Then each answer at the same time is the table's as it is then
+    assert (before.north_m, moved.north_m) == (100.0, 102.0)
+    assert [a.north_m for a in both] == [102.0, 400.0]
+    assert [a.north_m for a in table.predict(1.0)] == [400.0]
+    assert table.expire(7.0) == [(0, 2)] and table.predict(1.0) == ()
+
+
 def test_track_expires_after_track_timeout(table):
     # Given a track with a 5 s timeout
     table.update(obs(0.0), 0.0)
