@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test bench clean
 
-$(STAMP): pyproject.toml setup.py $(wildcard companion/core/*.c)
+$(STAMP): pyproject.toml setup.py $(wildcard companion/core/*.c sim/physics/*.c)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
@@ -28,4 +28,4 @@ bench: $(STAMP)
 	$(PY) tools/bench_search.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info companion/core/*.so
+	rm -rf $(VENV) build *.egg-info companion/core/*.so sim/physics/*.so

@@ -1,4 +1,4 @@
-# Only here for the compiled search kernel; all metadata lives in pyproject.toml.
+# Only here for the compiled kernels; all metadata lives in pyproject.toml.
 from setuptools import Extension, setup
 
 setup(
@@ -15,6 +15,15 @@ setup(
             "companion.core._discs",
             sources=["companion/core/_discs.c"],
             extra_compile_args=["-O3"],
+        ),
+        Extension(
+            "sim.physics._cascade",
+            sources=["sim/physics/_cascade.c"],
+            # Bit for bit the pure-Python controller and dynamics: no fused
+            # multiply-add, and sin / cos stay the libm calls math.sin / math.cos
+            # make (GCC would fuse them into sincos, whose results libm need not
+            # keep identical).
+            extra_compile_args=["-O3", "-ffp-contract=off", "-fno-builtin-sin", "-fno-builtin-cos"],
         ),
     ],
 )

@@ -53,6 +53,8 @@ API
   `state.replace(**fields)` for a changed copy.
 * `step(state, motor_commands, params, dt, wind_ned=(0, 0, 0), ground_down_m=0.0)`
   -> next QuadState; InvalidInput for dt <= 0 or non-finite commands/wind.
+  Compiled (sim/physics/_cascade.c); `step_reference` is the same in Python,
+  bit for bit.
 * `rotor_torques(f1, f2, f3, f4, params)` -> body torques (N m).
 PX4's rotor numbering is from the quad-X diagram of its Airframes Reference
 (docs.px4.io/main/en/airframes/airframe_reference).
@@ -65,6 +67,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from companion.core.errors import InvalidInput
 from companion.core.frames import enu_to_ned
+from sim.physics import _cascade
 
 if TYPE_CHECKING:   # type hints only: importing sim.physics.vehicle would pull in the YAML reader
     from sim.physics.vehicle import VehicleParams
@@ -217,8 +220,23 @@ def step(state: QuadState, motor_commands, params: VehicleParams, dt: float,
     motor_commands: 4 thrusts in newtons (rotor order in the module docstring),
     clamped to [0, motor_max_thrust_n]. wind_ned: air velocity (m/s, NED).
     Raises InvalidInput for a non-positive dt or a non-finite command/wind.
+    Runs compiled (sim/physics/_cascade.c), bit for bit `step_reference`.
+    """
+    last = _last_constants
+    if last[0] is not params or last[1] != dt:
+        # dt first: the constants' exp(-dt / tau) would overflow on a large negative dt
+        if not dt > 0.0 or not math.isfinite(dt):
+            raise InvalidInput("dt", dt, "must be a finite number > 0")
+        last = (params, dt, _constants(params, dt))
+    return _cascade.step(QuadState, state, motor_commands, last[2], dt, wind_ned, ground_down_m)
 
-    Hot path: one function on locals, see tools/bench_physics.py. Its
+
+def step_reference(state: QuadState, motor_commands, params: VehicleParams, dt: float,
+                   wind_ned=(0.0, 0.0, 0.0), ground_down_m: float = 0.0) -> QuadState:
+    """`step` in pure Python: what _cascade.c's dynamics step computes, statement
+    for statement (tests/sim/test_cascade.py checks it), and the place to read it.
+
+    Hot path reference: one function on locals, as when it ran in Python. Its
     sections (motors, torques, rates, translation, kinematics, ground)
     follow the paper's equations in order, inline, because calls cost more
     than the arithmetic here.

@@ -2,8 +2,9 @@
 
 `mix` is the allocator; `allocate` is the same on precomputed
 `mixer_constants` and also says how much of roll/pitch and of yaw it could
-deliver, which the controller feeds back to its rate integrators. Plain
-floats, like the controller: it runs every physics step.
+deliver, which the controller feeds back to its rate integrators. The
+controller's compiled cascade (sim/physics/_cascade.c) carries the same
+allocator, bit for bit; `allocate` here is its reference and what `mix` runs.
 """
 
 from __future__ import annotations
