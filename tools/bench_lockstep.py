@@ -23,14 +23,14 @@ the setpoints and the report unchanged too (the wire byte counters aside).
     .venv/bin/python tools/bench_lockstep.py [--flavor px4|ardupilot|both]
         [--family NAME --seed N] [--repeat 1] [--profile] [--direct]
 
-Target: >= 50x real time per core (issue 10 item 6). Not reached: measured
-32.9x `--direct` at 97037f9 (branch thru2) against 32.3x at f07b446,
-best of `--repeat 2`, both flavors, a 2-core machine with a sweep on both
-cores (load ~4): within that noise. Where the time goes (process-time split
-of the px4 flight): SITL World.step ~40 % (controller 8.6 us and dynamics
-3.8 us of a ~50 us step, tools/bench_physics.py; the judge, streams, report,
-detector and wind the rest), Planner.plan ~30 % (the compiled A* ~45 % of it,
-the cost layers, zones and sweep), Node.tick ~13 % (Guidance.follow ~10 %).
+Target: >= 50x real time per core (issue 10 item 6). Not reached: 35-45x
+`--direct` on a 2-core machine, load-dependent (a sweep on both cores or
+not). Where the time goes (py-spy sampling of the px4 flight, before the C
+physics kernels): Planner.plan 34 % (the compiled A* 15.6 %, the cost layers
+7 %, zones and sweep 5 %), SITL World.step 31 % (controller 6.3 % and
+dynamics 2.6 %, now sim/physics/_cascade.c: 5.3x faster per step, ~4 % of a
+flight; judge 4.5 %, telemetry streams 4.1 %, detector 2.4 %), Node.tick
+12 % (Guidance.follow 8.7 %), receiving 7 %, frozen dataclasses' __init__ 5 %.
 """
 
 from __future__ import annotations
