@@ -189,6 +189,20 @@ raise_invalid(const char *name, PyObject *value, const char *why)
     }
 }
 
+/* dt as a double, or -1 with InvalidInput set (as Python's checks: finite and > 0). */
+static int
+positive_dt(PyObject *dt_obj, double *dt)
+{
+    *dt = as_double(dt_obj);
+    if (*dt == -1.0 && PyErr_Occurred())
+        return -1;
+    if (!(*dt > 0.0) || !isfinite(*dt)) {
+        raise_invalid("dt", dt_obj, "must be a finite number > 0");
+        return -1;
+    }
+    return 0;
+}
+
 /* seq as a tuple of n items (new reference), or NULL with the ValueError of
  * Python's n-name unpacking. */
 static PyObject *
@@ -641,13 +655,9 @@ py_update(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         return NULL;
     }
     PyObject *state = args[3], *dt_obj = args[4];
-    const double dt = as_double(dt_obj);
-    if (dt == -1.0 && PyErr_Occurred())
+    double dt;
+    if (positive_dt(dt_obj, &dt) < 0)
         return NULL;
-    if (!(dt > 0.0) || !isfinite(dt)) {
-        raise_invalid("dt", dt_obj, "must be a finite number > 0");
-        return NULL;
-    }
     double s[12];
     PyObject *items = unpack_state(state, s);
     if (items == NULL)
@@ -823,13 +833,9 @@ py_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         PyErr_SetString(PyExc_TypeError, "step: state_type must be a tuple subclass");
         return NULL;
     }
-    const double dt = as_double(dt_obj);
-    if (dt == -1.0 && PyErr_Occurred())
+    double dt;
+    if (positive_dt(dt_obj, &dt) < 0)
         return NULL;
-    if (!(dt > 0.0) || !isfinite(dt)) {
-        raise_invalid("dt", dt_obj, "must be a finite number > 0");
-        return NULL;
-    }
     double c[4], w[3];
     PyObject *commands = unpack(args[2], 4, c);
     if (commands == NULL)
