@@ -23,9 +23,9 @@ the setpoints and the report unchanged too (the wire byte counters aside).
     .venv/bin/python tools/bench_lockstep.py [--flavor px4|ardupilot|both]
         [--family NAME --seed N] [--repeat 1] [--profile] [--direct]
 
-Target: >= 50x real time per core (issue 10 item 6). Not reached: 35-45x
-`--direct` on a 2-core machine, load-dependent (a sweep on both cores or
-not). Where the time goes (py-spy sampling of the px4 flight, before the C
+Target: >= 50x real time per core (issue 10 item 6). Not reached: 43-50x
+`--direct` idle on a 2-core machine (40.8x at df21dee back to back), less
+with other work beside it. Where the time goes (py-spy, px4 flight, before the C
 physics kernels): Planner.plan 34 % (the compiled A* 15.6 %, the cost layers
 7 %, zones and sweep 5 %), SITL World.step 31 % (controller 6.3 % and
 dynamics 2.6 %, now sim/physics/_cascade.c: 5.3x faster per step, ~4 % of a
