@@ -175,8 +175,8 @@ class TrackTable:
         self._rejections: dict[str, int] = {}
         self._planned: dict[tuple[int, int], PredictedAnimal] | None = None
         # predict() is asked for the same time several times a tick (replan trigger,
-        # plan, mark_planned): the last answer, dropped whenever a track changes,
-        # and each track's own prediction at its report time, kept while the track is
+        # plan, mark_planned): its last answer, dropped whenever a track changes, and
+        # each track's own prediction at its report time, kept while that track is unchanged
         self._last_prediction: tuple[float, tuple[PredictedAnimal, ...]] | None = None
         self._bases: dict[tuple[int, int], tuple[_Track, PredictedAnimal]] = {}
         self._caps = {normalize_name(k): v for k, v in self.config.species_max_speed_m_s.items()}

@@ -58,9 +58,6 @@ class ReferenceController:
         f = self.params.idle_throttle * self.vehicle.motor_max_thrust_n
         return (f, f, f, f)
 
-    def _unpack_target(self, t: ControlTarget) -> tuple:
-        return unpack_target(t, self.params.rate_max_yaw_rad_s)
-
     def update(self, state: QuadState, target: ControlTarget,
                dt: float) -> tuple[float, float, float, float]:
         """One control cycle of `dt` seconds -> rotor thrust commands (N).
@@ -76,7 +73,7 @@ class ReferenceController:
         if not math.isfinite(north + east + down + vn + ve + vd + roll + pitch + yaw + p + q + r):
             raise InvalidInput("state", state, "non-finite value")
         if target is not self._target_ref:
-            self._target_values = self._unpack_target(target)
+            self._target_values = unpack_target(target, self.params.rate_max_yaw_rad_s)
             self._target_ref = target
         (pn, pe, pd, fn, fe, fd, an, ae, ad, yaw_target, yaw_rate_ff, yaw_rate_given,
          loop_n, loop_e, loop_d) = self._target_values
