@@ -127,6 +127,9 @@ tracks:
   roam_window_s: 0.0            # > 0 (e.g. 60): an animal that walked this long without getting far meanders,
                                 # predicted as the area it roams, not swept along its velocity. Off until a
                                 # sweep has judged it (0: off)
+  lost_memory_s: 60.0           # a lost or timed-out track is remembered, standing where it was last predicted,
+                                # this long (or until it, or a new track at its place, is seen again): turning
+                                # away from an animal at the detector's range must not make its route look free
 
 # The survey of the demo scenario (configs/scenarios/default.yaml): a 700 m
 # east-west line at 40 m across an elephant herd's path, then home and land.

@@ -169,16 +169,23 @@ class Planner:
         margin = cfg.escape_margin_m if hysteresis else 0.0
         t1 = tick() if tick else 0.0
 
+        statics = (*cfg.static_zones, *static_zones)
+        spent = [0.0]
         grid = window(vehicle, goal, cfg, self.geofence)
-        blocked, cost = self._blocked(grid, (*cfg.static_zones, *static_zones), zones, _grown(discs, margin), now)
-        t2 = tick() if tick else 0.0
-
+        try:
+            blocked, cost, path, unreachable, clipped = self._search(grid, vehicle, goal, statics, zones, discs,
+                                                                     margin, now, spent)
+        except NoPath:
+            # Walls that reach past the window's margin (a ring of animals round
+            # the goal) may leave a way round it: look as wide as the window goes.
+            wide = window(vehicle, goal, cfg, self.geofence, widest=True)
+            if wide == grid:
+                raise
+            grid = wide
+            blocked, cost, path, unreachable, clipped = self._search(grid, vehicle, goal, statics, zones, discs,
+                                                                     margin, now, spent)
         start = grid.world_to_cell(vehicle[0], vehicle[1])
         inside = _discs_at(grid, discs, vehicle)
-        goal_ne, clipped = clip_goal(grid, vehicle[:2], goal[:2])
-        goal_cell = grid.world_to_cell(*goal_ne)
-        escape_cost = self._escape_cost(grid, discs, zones, inside, cost) if blocked[start] else None
-        path, unreachable = _route(blocked, cost, escape_cost, start, goal_cell, cfg.mode)
         t3 = tick() if tick else 0.0
 
         # With the hysteresis band the grid says too much: ask the zones themselves.
@@ -203,7 +210,8 @@ class Planner:
         end = waypoints[-1]
         timings = {}
         if tick:
-            timings = {"predict": 1e3 * (t1 - t0), "inflate": 1e3 * (t2 - t1), "search": 1e3 * (t3 - t2),
+            inflate = spent[0]
+            timings = {"predict": 1e3 * (t1 - t0), "inflate": 1e3 * inflate, "search": 1e3 * (t3 - t1 - inflate),
                        "smooth": 1e3 * (t4 - t3), "total": 1e3 * (t4 - t0)}
         if start_escaped or path.goal_substituted:
             log.debug("plan at t=%.2f: start_escaped=%s goal_substituted=%s", now,
@@ -215,6 +223,24 @@ class Planner:
             requested_goal_ned=goal, length_m=_polyline_length(ne), expanded=path.expanded,
             zones=zones, discs=discs, timings_ms=timings, goal_unreachable=unreachable,
             animal_approaching=coming)
+
+    def _search(self, grid: GridSpec, vehicle: tuple[float, float, float], goal: tuple[float, float, float],
+                statics: Sequence[StaticZone], zones: Sequence[AnimalZone], discs: tuple[Disc, ...], margin: float,
+                now: float, spent: list[float]) -> tuple[np.ndarray, np.ndarray | None, Path, bool, bool]:
+        """Blocked grid, cost layer, path, goal cut off, goal clipped on one window;
+        adds the time spent building the grid to spent[0] (with a clock)."""
+        tick = self.clock
+        t0 = tick() if tick else 0.0
+        blocked, cost = self._blocked(grid, statics, zones, _grown(discs, margin), now)
+        if tick:
+            spent[0] += tick() - t0
+        start = grid.world_to_cell(vehicle[0], vehicle[1])
+        goal_ne, clipped = clip_goal(grid, vehicle[:2], goal[:2])
+        goal_cell = grid.world_to_cell(*goal_ne)
+        inside = _discs_at(grid, discs, vehicle)
+        escape_cost = self._escape_cost(grid, discs, zones, inside, cost) if blocked[start] else None
+        path, unreachable = _route(blocked, cost, escape_cost, start, goal_cell, self.config.mode)
+        return blocked, cost, path, unreachable, clipped
 
     def _escape_cost(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone],
                      inside: set[tuple[int, int]], cost: np.ndarray | None) -> np.ndarray | None:

@@ -2,8 +2,8 @@
 
     table = TrackTable(config.tracks)
     result = table.update(observation, now)     # Accepted | TrackRejected(reason)
-    table.expire(now)                           # forget tracks older than track_timeout_s
-    animals = table.predict(now)                # PredictedAnimal per live track
+    table.expire(now)                           # tracks older than track_timeout_s: remembered, then forgotten
+    animals = table.predict(now)                # PredictedAnimal per live (or remembered) track
     if table.material_change(now): ...replan...; table.mark_planned(now)
 
 Tracks are keyed by (source component, track id): the ANIMAL_TRACK id is
@@ -42,6 +42,10 @@ exp(-k²/2) of reports: at 3.5 every ~90 s at 5 Hz, each restart taking one
 noisy report's velocity for the animal's (a resting giraffe "walked" at
 0.36 m/s toward the drone); the default 5 is passed by noise once in 270,000.
 
+A track that is lost (the detector says so) or times out is remembered for
+`lost_memory_s`, standing where it was last predicted (companion.core.track_memory):
+`predict` includes it under its own key, `len` and `keys` count live tracks only.
+
 Prediction is constant-velocity; the 1-sigma position uncertainty grows with
 the time since the observation at max(velocity sigma, sigma_growth_m_s) —
 research/wildlife-approach.md §6(b)8 ("add v_max × track age"), with v_max
@@ -59,6 +63,7 @@ from companion.core.messages import AnimalObservation, PositionFrame
 from companion.core.roaming import Roam, RoamHistory
 from companion.core.species import normalize_name
 from companion.core.state import NedState
+from companion.core.track_memory import LostTracks
 
 log = logging.getLogger(__name__)
 
@@ -179,6 +184,7 @@ class TrackTable:
         # each track's own prediction at its report time, kept while that track is unchanged
         self._last_prediction: tuple[float, tuple[PredictedAnimal, ...]] | None = None
         self._bases: dict[tuple[int, int], tuple[_Track, PredictedAnimal]] = {}
+        self._lost = LostTracks(self.config.lost_memory_s)     # lost and timed-out tracks, for a while
         self._caps = {normalize_name(k): v for k, v in self.config.species_max_speed_m_s.items()}
 
     # --- input -----------------------------------------------------------------
@@ -193,6 +199,8 @@ class TrackTable:
         if old is not None and now - old.obs.time_s > self.config.track_timeout_s:
             old = None      # timed out: the same whether or not expire() ran yet
         if obs.lost:
+            if old is not None:
+                self._lost.remember(self._predicted(key, old).at(now))
             self._forget(key)
             return Accepted(key, new=False, dropped=True)
         if old is not None:
@@ -207,6 +215,7 @@ class TrackTable:
         roam = history.add(obs.time_s, *position, speed, window)
         meander = roam.meander(speed, window) if roam is not history else old.meander if old else None
         self._last_prediction = None
+        self._lost.seen(key, obs.north_m, obs.east_m, new=old is None)
         self._tracks[key] = _Track(obs, old.first_seen_s if old else now, position, velocity, variance,
                                    roam, meander)
         return Accepted(key, new=old is None)
@@ -215,6 +224,7 @@ class TrackTable:
         """Forget tracks whose last report is older than track_timeout_s; returns their keys."""
         gone = [k for k, t in self._tracks.items() if now - t.obs.time_s > self.config.track_timeout_s]
         for key in gone:
+            self._lost.remember(self._predicted(key, self._tracks[key]).at(now))
             self._forget(key)
         if gone:
             log.info("tracks expired (no report for %.1f s): %s", self.config.track_timeout_s, gone)
@@ -223,20 +233,21 @@ class TrackTable:
     # --- output ----------------------------------------------------------------
 
     def predict(self, at_s: float) -> tuple[PredictedAnimal, ...]:
-        """Every live track (not yet timed out at `at_s`) extrapolated to `at_s`, sorted by key."""
+        """Every live track (not yet timed out at `at_s`) extrapolated to `at_s`,
+        and every remembered lost one (companion.core.track_memory), sorted by key."""
         last = self._last_prediction
         if last is not None and last[0] == at_s:
             return last[1]
-        out = []
-        for key in sorted(self._tracks):
-            track = self._tracks[key]
+        found = self._lost.at(at_s)
+        for key, track in self._tracks.items():
             if at_s - track.obs.time_s > self.config.track_timeout_s:
                 continue
             base = self._bases.get(key)
             if base is None or base[0] is not track:
                 base = self._bases[key] = (track, self._predicted(key, track))
-            out.append(base[1].at(at_s))
-        self._last_prediction = (at_s, tuple(out))
+            found[key] = base[1].at(at_s)
+        out = tuple(found[key] for key in sorted(found))
+        self._last_prediction = (at_s, out)
         return self._last_prediction[1]
 
     def __len__(self) -> int:

@@ -1,10 +1,11 @@
 """The planning window: which grid a plan searches, and where a goal beyond it is aimed.
 
     grid = window(vehicle_ned, goal_ned, config.planner, geofence)
+    wide = window(vehicle_ned, goal_ned, config.planner, geofence, widest=True)
     goal_ne, clipped = clip_goal(grid, vehicle_ne, goal_ne)
 
 A window of `cell_m` cells around the vehicle and the goal, padded by
-`window_margin_m`, clipped to the geofence box (one blocked cell of border
+`window_margin_m` (`widest`: by as much as fits), clipped to the geofence box (one blocked cell of border
 kept) and at most `max_window_cells` a side, its origin snapped to whole
 cells so successive plans share one lattice. The vehicle is always on it,
 even outside the fence (it escapes inward).
@@ -20,14 +21,15 @@ from companion.core.grid import GridSpec
 
 
 def window(vehicle: Sequence[float], goal: Sequence[float], cfg: PlannerConfig,
-           fence: GeofenceConfig | None) -> GridSpec:
+           fence: GeofenceConfig | None, widest: bool = False) -> GridSpec:
     """The grid for a plan from `vehicle` to `goal` (NED metres; see the module docstring)."""
     cell = cfg.cell_m
     max_len = cfg.max_window_cells * cell
+    margin = max_len if widest else cfg.window_margin_m
     axes = []
     for axis, (fence_lo, fence_hi) in enumerate(_fence_ranges(fence)):
         v, g = vehicle[axis], goal[axis]
-        lo, hi = min(v, g) - cfg.window_margin_m, max(v, g) + cfg.window_margin_m
+        lo, hi = min(v, g) - margin, max(v, g) + margin
         # Nothing outside the fence is usable; keep one blocked cell of it as a border.
         lo, hi = max(lo, fence_lo - cell), min(hi, fence_hi + cell)
         # The vehicle is always on the grid (even outside the fence: it escapes inward).
@@ -39,7 +41,7 @@ def window(vehicle: Sequence[float], goal: Sequence[float], cfg: PlannerConfig,
                 lo = min(v, g) - (max_len - span) / 2
             else:
                 # The goal is too far: look ahead from the vehicle, keep a little behind it.
-                behind = min(cfg.window_margin_m, 0.1 * max_len)
+                behind = min(margin, 0.1 * max_len)
                 lo = v - behind if g >= v else v + behind - max_len
                 lo = max(lo, v - max_len + 2 * cell)
             hi = lo + max_len

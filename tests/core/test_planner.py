@@ -313,6 +313,25 @@ def test_static_zones_drawn_as_ascii_are_avoided_and_a_closed_wall_means_no_path
         p.plan((*s, ALT), (*g, ALT), [], static_zones=wall)
 
 
+def test_a_wall_longer_than_the_window_margin_is_gone_round_through_a_wider_window():
+    # Given a wall across the line to the goal, 60 m long, where the window's margin is 15 m
+    wall = [StaticZone(north_min_m=-30.0, north_max_m=30.0, east_min_m=19.0, east_max_m=21.0)]
+    p = planner()
+
+    # When a path is planned from one side to the other
+    plan = p.plan((0, 0, ALT), (0, 40, ALT), [], static_zones=wall)
+
+    # Then it reaches the goal round an end of the wall, on a window wider than the margin
+    assert plan.reaches_goal and plan.length_m > 2 * math.hypot(30.0, 20.0)
+    assert max(abs(n) for n, _, _ in plan.waypoints_ned) > 30.0
+    for c in plan.cells:
+        assert not plan.blocked[tuple(c)]
+
+    # And a wall from fence to fence still leaves no path (the drone holds)
+    with pytest.raises(NoPath):
+        p.plan((0, 0, ALT), (0, 40, ALT), [], static_zones=[replace(wall[0], north_min_m=-150, north_max_m=150)])
+
+
 def test_an_animal_at_the_drone_is_escaped_even_when_the_goal_is_cut_off():
     # Given a wall closed from fence to fence between start and goal
     zones, marks = ascii_zones("""
@@ -410,7 +429,8 @@ def test_plan_records_zones_discs_grid_and_timings_from_an_injected_clock():
     assert plan.discs and plan.blocked.shape == plan.grid.shape
     assert not plan.blocked.flags.writeable
     assert set(plan.timings_ms) == {"predict", "inflate", "search", "smooth", "total"}
-    assert plan.timings_ms["total"] == pytest.approx(4.0)
+    steps = [ms for name, ms in plan.timings_ms.items() if name != "total"]
+    assert plan.timings_ms["total"] == pytest.approx(sum(steps)) and min(steps) > 0
 
     # And a planner without a clock records no timings
     assert planner().plan((0, 0, ALT), (0, 40, ALT), []).timings_ms == {}

@@ -18,9 +18,10 @@ def obs(t=0.0, track_id=1, north=100.0, east=50.0, **kw) -> AnimalObservation:
 
 @pytest.fixture
 def table() -> TrackTable:
+    # No memory of lost tracks here: tests/core/test_track_memory.py has it.
     return TrackTable(TracksConfig(track_timeout_s=5.0, max_speed_m_s=20.0,
                                    species_max_speed_m_s={"african_elephant": 11.0},
-                                   sigma_growth_m_s=0.5))
+                                   sigma_growth_m_s=0.5, lost_memory_s=0.0))
 
 
 def test_first_report_is_accepted_as_new_and_then_as_an_update(table):
