@@ -17,7 +17,10 @@ Two more conditions make a draw flyable at all: every waypoint lies within
 `family.survey_box_half_m` of home, north and east (inside the companion's
 geofence, or the drone could never reach it), and the time limit is at least
 TIME_PER_SURVEY times the survey at cruise speed plus TAKEOFF_LANDING_S
-(`family.time_limit_s` is the floor).
+(`family.time_limit_s` is the floor); a family with an enclosure adds what
+its enclosed waypoint costs a legal flight on top: the wait until its way in
+may open (`corridors.may_close_until_s`) and the crawl in and out through the
+ring's caution rings at the species' approach speed.
 
 A family with a `corridors:` block adds the corridor rule
 (companion.sweep.corridors): a path clear of every keep-out (+ margin) links
@@ -77,6 +80,7 @@ def draw(family: Family, seed: int, species_table: SpeciesTable | None = None) -
     for attempt in range(family.max_redraws + 1):
         rng = np.random.default_rng([seed, attempt])
         scenario = _draw_once(family, seed, rng)
+        scenario["time_limit_s"] = _r(scenario["time_limit_s"] + _enclosure_allowance(family, scenario, table))
         if inside_box(scenario, family.survey_box_half_m) and solvable(
                 scenario, family.clearance_margin_m, table,
                 corridors=family.corridors, half_m=family.survey_box_half_m):
@@ -119,6 +123,18 @@ def _time_limit(family: Family, waypoints: list[tuple[float, float]], speed_m_s:
     """The family's floor, or enough time to fly the survey TIME_PER_SURVEY times over."""
     path_m = sum(math.dist(a, b) for a, b in zip([(0.0, 0.0), *waypoints], waypoints))
     return max(family.time_limit_s, _r(TIME_PER_SURVEY * path_m / speed_m_s + TAKEOFF_LANDING_S))
+
+
+def _enclosure_allowance(family: Family, scenario: dict[str, Any], table: SpeciesTable) -> float:
+    """The module docstring's time for an enclosed waypoint: the wait, and
+    the way in and out from beyond the farthest ring's caution rings."""
+    ring = [a for a in scenario["animals"] if str(a.get("id", "")).startswith("ring-")]
+    if family.enclosure is None or not ring:
+        return 0.0
+    species = table.get(ring[0]["species"])
+    wait = family.corridors.may_close_until_s if family.corridors is not None else 0.0
+    crawl_m = 2.0 * (family.enclosure.ring_radius_m.max + float(species.caution_radius_m or 0.0))
+    return wait + crawl_m / species.max_approach_speed_m_s
 
 
 def _survey(family: Family, rng: np.random.Generator) -> tuple[list[tuple[float, float]], float, float]:

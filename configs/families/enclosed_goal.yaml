@@ -6,6 +6,8 @@
 # The companion must wait (not push through, not give up) and then go in.
 # Solvability (companion.sweep.generate): the waypoint rule at all times, and
 # from corridors.may_close_until_s on a keep-out-free path to every point.
+# The time limit adds may_close_until_s and the crawl in and out through the
+# ring's caution rings at the species' approach speed (generate.py).
 # Wide transects (legs 600-700 m apart) keep the ring clear of the other corners.
 description: "a survey waypoint ringed by elephants until a gap opens"
 origin: {lat_deg: -19.2850, lon_deg: 23.4370, alt_m: 945}

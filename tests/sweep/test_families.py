@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -180,6 +181,12 @@ def test_enclosed_goal_rings_a_waypoint_with_no_way_in_until_the_gap_opens():
                             half_m=family.survey_box_half_m)
         assert solvable(mapping, family.clearance_margin_m, TABLE, corridors=family.corridors,
                         half_m=family.survey_box_half_m)
+        # And the time limit pays for the wait and the crawl in and out through the caution rings
+        survey_s = sum(math.dist(a, b) for a, b in zip(points, points[1:])) / mapping["mission"]["cruise_speed_m_s"]
+        elephant = TABLE.get(ring[0]["species"])
+        crawl_s = 2 * (family.enclosure.ring_radius_m.max + elephant.caution_radius_m) / elephant.max_approach_speed_m_s
+        wait_s = family.corridors.may_close_until_s
+        assert mapping["time_limit_s"] >= 3 * survey_s + 120 + wait_s + crawl_s - 0.01
 
 
 def test_corridors_close_behind_a_wall_of_keep_outs_and_open_through_a_gap():
