@@ -17,8 +17,10 @@ goal_unreachable): getting out comes first.
 
 The grid
 --------
-A window around the vehicle and the goal (companion.core.window). Cells not
-wholly inside the geofence are blocked, as are the static zones (circles, boxes).
+A window around the vehicle and the goal (companion.core.window); when it
+holds no path, the widest window max_window_cells allows (walls of keep-outs
+can reach past the margin where the way round them lies). Cells not wholly
+inside the geofence are blocked, as are the static zones (circles, boxes).
 
 Keep-outs
 ---------
