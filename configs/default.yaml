@@ -127,7 +127,7 @@ tracks:
   roam_window_s: 0.0            # > 0 (e.g. 60): an animal that walked this long without getting far meanders,
                                 # predicted as the area it roams, not swept along its velocity. Off until a
                                 # sweep has judged it (0: off)
-  lost_memory_s: 60.0           # a lost or timed-out track is remembered, standing where it was last predicted,
+  lost_memory_s: 300.0          # a lost or timed-out track is remembered, standing where it was last predicted,
                                 # this long (or until it, or a new track at its place, is seen again): turning
                                 # away from an animal at the detector's range must not make its route look free
 

@@ -283,7 +283,7 @@ class TracksConfig:
     # ... unless a report is this many sigmas off (2-D: noise passes k in exp(-k²/2) of reports, 4e-6 at 5).
     velocity_reset_sigmas: float = 5.0
     roam_window_s: float = 0.0          # history that tells a meandering animal from a walker (0: off; core.roaming)
-    lost_memory_s: float = 60.0         # a lost track is remembered standing this long (core.track_memory)
+    lost_memory_s: float = 300.0        # a lost track is remembered standing this long (core.track_memory)
 
     def __post_init__(self) -> None:
         for name in ("track_timeout_s", "velocity_reset_sigmas", "max_speed_m_s", "max_position_sigma_m", "max_range_m"):

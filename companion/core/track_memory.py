@@ -11,8 +11,11 @@ So a track that is lost (the detector says so) or times out is remembered
 for `memory_s`: standing at its last predicted position, with the
 uncertainty it had then, under its own key. It ends early when the same key
 is reported again, or when a new track turns up within REACQUIRED_M of it
-(the same animal under a new id). A memory only adds a keep-out where an
-animal was; when it ends the table is as it would have been without it.
+(the same animal under a new id). A detection the classifier doubts (below
+the species table's default min_confidence: sim.detector's phantoms, say)
+is not remembered: a ghost would block the sky for minutes. A memory only
+adds a keep-out where an animal was; when it ends the table is as it would
+have been without it.
 """
 
 from __future__ import annotations
@@ -20,6 +23,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from typing import TYPE_CHECKING
+
+from companion.core.species import DEFAULT_MIN_CONFIDENCE
 
 if TYPE_CHECKING:
     from companion.core.tracks import PredictedAnimal
@@ -33,13 +38,14 @@ REACQUIRED_M = 40.0
 class LostTracks:
     """The remembered animals, by track key. Pure: the caller passes the time."""
 
-    def __init__(self, memory_s: float) -> None:
+    def __init__(self, memory_s: float, min_confidence: float = DEFAULT_MIN_CONFIDENCE) -> None:
         self.memory_s = memory_s
+        self.min_confidence = min_confidence
         self._animals: dict[tuple[int, int], PredictedAnimal] = {}
 
     def remember(self, animal: PredictedAnimal) -> None:
         """Keep `animal` (predicted to the time it was lost) standing where it is."""
-        if self.memory_s <= 0:
+        if self.memory_s <= 0 or not animal.confidence >= self.min_confidence:
             return
         self._animals[animal.key] = dataclasses.replace(
             animal, v_north_m_s=0.0, v_east_m_s=0.0, sigma_growth_m_s=0.0, roam=None)

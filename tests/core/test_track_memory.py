@@ -70,6 +70,19 @@ def test_a_new_track_where_a_lost_animal_stood_ends_its_memory_and_one_farther_o
     assert [(a.track_id, a.north_m) for a in table.predict(5.0)] == [(2, 400.0), (7, 120.0), (8, 500.0)]
 
 
+def test_a_doubtful_detection_is_not_remembered(table):
+    # Given a detection the classifier doubts (confidence 0.3: a phantom, often) and a sure one
+    table.update(obs(0.0, track_id=1, confidence=0.3), 0.0)
+    table.update(obs(0.0, track_id=2, north=400.0, confidence=0.9), 0.0)
+
+    # When both are lost
+    table.update(obs(1.0, track_id=1, lost=True), 1.0)
+    table.update(obs(1.0, track_id=2, north=400.0, lost=True), 1.0)
+
+    # Then only the sure one is remembered
+    assert [a.track_id for a in table.predict(2.0)] == [2]
+
+
 def test_without_a_memory_a_lost_track_is_forgotten_at_once():
     # Given a table with no memory of lost tracks
     table = TrackTable(TracksConfig(track_timeout_s=5.0, lost_memory_s=0.0))
