@@ -366,9 +366,9 @@ typedef struct {
     Py_ssize_t rows, cols;
     Py_ssize_t start, goal; /* goal < 0: no goal (flood) */
     double diag;
-    /* flood only: pick the cell nearest to (tr, tc) */
+    /* flood only: stop at the first cell at squared distance d2 from (tr, tc) */
     Py_ssize_t tr, tc;
-    Py_ssize_t best;
+    long long d2;
     long long expanded;
 } Search;
 
@@ -413,8 +413,10 @@ cell_h(int kind, const Guide *G, Py_ssize_t r, Py_ssize_t c, Py_ssize_t gr, Py_s
     } while (0)
 
 /* Returns the goal index when reached, -1 when the open list runs dry, -2 on
- * memory error. With goal < 0 it floods the start's component and records in
- * s->best the cell nearest to (tr, tc) (ties: lower g, then lower index). */
+ * memory error. With goal < 0 (flood: a Dijkstra, h = 0) the goal is the first
+ * cell closed at squared distance s->d2 from (tr, tc): cells close in (g,
+ * index) order, so of the cells at that distance it is the one of least g,
+ * then least index. */
 static inline __attribute__((always_inline)) Py_ssize_t
 run(Search *s, const int hkind, const int ckind, const int flood)
 {
@@ -430,8 +432,6 @@ run(Search *s, const int hkind, const int ckind, const int flood)
     Node *nodes = ws_nodes;
     int32_t *parent = ws_parent;
     long long expanded = 0;
-    long long best_d2 = -1;
-    double best_g = 0.0;
     Py_ssize_t start = s->start;
 
     heap_len = 0;
@@ -456,13 +456,10 @@ run(Search *s, const int hkind, const int ckind, const int flood)
         n->stamp = gen + 1;
         expanded++;
         if (flood) {
-            long long dr = (long long)(r - s->tr), dc = (long long)(c - s->tc);
-            long long d2 = dr * dr + dc * dc;
-            /* pops come in (g, index) order, so the first at a distance wins ties */
-            if (best_d2 < 0 || d2 < best_d2 || (d2 == best_d2 && g < best_g)) {
-                best_d2 = d2;
-                best_g = g;
-                s->best = idx;
+            const long long dr = (long long)(r - s->tr), dc = (long long)(c - s->tc);
+            if (dr * dr + dc * dc == s->d2) {
+                s->expanded = expanded;
+                return idx;
             }
         }
         else if (idx == goal) {
@@ -642,11 +639,77 @@ py_astar(PyObject *self, PyObject *args)
     return Py_BuildValue("(NdL)", path, ws_nodes[end].g, s.expanded);
 }
 
+/* The free cells reachable from the free start by the search's moves, each
+ * visited once (breadth-first, with the parent array as the queue): returns
+ * how many (-1 on memory error), in *d2 the least squared distance to
+ * (tr, tc) among them and in *at the cell at it, or -1 when several are. */
+static long long
+reach(const Search *s, long long *d2, Py_ssize_t *at)
+{
+    const unsigned char *blk = s->blk;
+    const Py_ssize_t rows = s->rows, cols = s->cols;
+    const uint32_t gen = workspace_begin(rows * cols);
+    if (gen == 0)
+        return -1;
+    Node *nodes = ws_nodes;
+    int32_t *queue = ws_parent;
+    Py_ssize_t head = 0, tail = 0, best_at = -1;
+    long long best = LLONG_MAX;
+    nodes[s->start].stamp = gen;
+    queue[tail++] = (int32_t)s->start;
+#define VISIT(NB)                                   \
+    do {                                            \
+        const Py_ssize_t nb_ = (NB);                \
+        if (nodes[nb_].stamp != gen) {              \
+            nodes[nb_].stamp = gen;                 \
+            queue[tail++] = (int32_t)nb_;           \
+        }                                           \
+    } while (0)
+    while (head < tail) {
+        const Py_ssize_t idx = queue[head++];
+        const Py_ssize_t r = idx / cols, c = idx - r * cols;
+        const long long dr = (long long)(r - s->tr), dc = (long long)(c - s->tc);
+        const long long d = dr * dr + dc * dc;
+        if (d < best) {
+            best = d;
+            best_at = idx;
+        }
+        else if (d == best)
+            best_at = -1;
+        const int up = r > 0 && !blk[idx - cols];
+        const int down = r + 1 < rows && !blk[idx + cols];
+        const int left = c > 0 && !blk[idx - 1];
+        const int right = c + 1 < cols && !blk[idx + 1];
+        if (up)
+            VISIT(idx - cols);
+        if (down)
+            VISIT(idx + cols);
+        if (left)
+            VISIT(idx - 1);
+        if (right)
+            VISIT(idx + 1);
+        if (up && left && !blk[idx - cols - 1])
+            VISIT(idx - cols - 1);
+        if (up && right && !blk[idx - cols + 1])
+            VISIT(idx - cols + 1);
+        if (down && left && !blk[idx + cols - 1])
+            VISIT(idx + cols - 1);
+        if (down && right && !blk[idx + cols + 1])
+            VISIT(idx + cols + 1);
+    }
+#undef VISIT
+    *d2 = best;
+    *at = best_at;
+    return (long long)tail;
+}
+
 PyDoc_STRVAR(nearest_doc,
 "nearest(blocked, cost, rows, cols, start, target, diag) -> (cell, expanded)\n\n"
-"Floods the free cells reachable from start (a free cell) and returns the flat\n"
-"index of the one nearest to target by Euclidean cell distance (ties: lower\n"
-"path cost, then lower index).");
+"The flat index of the free cell reachable from start (a free cell) nearest to\n"
+"target by Euclidean cell distance (ties: lower path cost, then lower index),\n"
+"and how many cells are reachable. A breadth-first pass finds the distance;\n"
+"only when several cells share it does a Dijkstra from start run, up to the\n"
+"first of them it closes.");
 
 static PyObject *
 py_nearest(PyObject *self, PyObject *args)
@@ -668,14 +731,20 @@ py_nearest(PyObject *self, PyObject *args)
     s.goal = -1;
     s.tr = target / cols;
     s.tc = target % cols;
-    s.best = start;
     s.diag = diag;
     s.expanded = 0;
-    Py_ssize_t end = dispatch(&s, H_ZERO, 1);
+    Py_ssize_t at;
+    const long long reachable = reach(&s, &s.d2, &at);
+    if (reachable >= 0 && at < 0)
+        at = dispatch(&s, H_ZERO, 1); /* always found: the tied cells are reachable */
     release_buffers(&s, &bview, &cview);
-    if (end == -2)
+    if (reachable < 0 || at == -2)
         return NULL;
-    return Py_BuildValue("(nL)", s.best, s.expanded);
+    if (at < 0) {
+        PyErr_SetString(PyExc_SystemError, "nearest: the flood missed the reachable cells");
+        return NULL;
+    }
+    return Py_BuildValue("(nL)", at, reachable);
 }
 
 PyDoc_STRVAR(escape_doc,

@@ -130,7 +130,8 @@ class Path:
     """A planned path. ``cells`` is an (N, 2) int64 array of (row, col) from
     start to ``goal`` inclusive (read-only); ``cost`` its length under the
     mode's move costs and the cost layer; ``expanded`` the number of cells the
-    searches closed (escape and goal substitution included)."""
+    searches closed (escape included; a goal substitution counts the cells
+    reachable from the start, which it looks through)."""
 
     cells: np.ndarray
     cost: float

@@ -417,6 +417,34 @@ def test_goal_substitute_is_the_reference_nearest_reachable_cell(case):
     assert_legal(blocked, path.cells)
 
 
+@FAST
+@given(maps(max_side=10, with_cost=True), st.booleans())
+def test_goal_substitute_kernel_matches_the_reference_flood_with_a_cost_layer(case, priced):
+    # Given a random map whose goal is blocked, with a cost layer or none; four blocked cells
+    # around the goal make ties in distance common
+    blocked, start, goal, cost = case
+    blocked = blocked.copy()
+    for dr, dc in ((0, 0), (0, 1), (1, 0), (-1, 0), (0, -1)):
+        r, c = goal[0] + dr, goal[1] + dc
+        if 0 <= r < blocked.shape[0] and 0 <= c < blocked.shape[1] and (r, c) != start:
+            blocked[r, c] = True
+    if start == goal or blocked[start]:
+        return
+    cost = cost if priced else None
+    rows, cols = blocked.shape
+
+    # When the kernel looks for the substitute
+    cell, counted = search._astar.nearest(blocked, cost, rows, cols, start[0] * cols + start[1],
+                                          goal[0] * cols + goal[1], math.sqrt(2))
+
+    # Then it is the reference's nearest reachable cell (ties: path cost, then row-major), and
+    # it counts every cell reachable from the start
+    reachable = ref.dijkstra(blocked.tolist(), start, cost=None if cost is None else cost.tolist())
+    assert divmod(cell, cols) == ref.nearest_reachable(blocked.tolist(), start, goal,
+                                                       cost=None if cost is None else cost.tolist())
+    assert counted == len(reachable)
+
+
 def test_goal_free_but_walled_off_raises_no_path():
     # Given a free goal behind a wall
     blocked = grid("""
