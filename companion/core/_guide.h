@@ -51,43 +51,51 @@ typedef struct {
 static double *guide_mem = NULL;
 static Py_ssize_t guide_cap = 0;
 
-typedef struct {
-    double d;
-    int32_t node;
-} GuideItem;
-
-static void
-guide_heap_push(GuideItem *h, Py_ssize_t *n, GuideItem x)
+/* The lattice Dijkstra's open list: a binary heap of node indices keyed by
+ * D, with each node's place in it (pos = place + 1; 0: not queued; -1:
+ * done), so a node is queued once and moved up when its D drops. Any exact
+ * Dijkstra gives the same D: a node's D is the least D[u] + w over the
+ * neighbours u of smaller D (a neighbour of equal D cannot lower it, as
+ * adding w >= 0 never rounds below D[u]), whatever order ties pop in. */
+static inline void
+guide_sift_up(int32_t *h, int32_t *pos, const double *D, Py_ssize_t i, int32_t u)
 {
-    Py_ssize_t i = (*n)++;
+    const double d = D[u];
     while (i > 0) {
-        Py_ssize_t p = (i - 1) >> 1;
-        if (!(x.d < h[p].d))
+        const Py_ssize_t p = (i - 1) >> 1;
+        if (!(d < D[h[p]]))
             break;
         h[i] = h[p];
+        pos[h[i]] = (int32_t)(i + 1);
         i = p;
     }
-    h[i] = x;
+    h[i] = u;
+    pos[u] = (int32_t)(i + 1);
 }
 
-static GuideItem
-guide_heap_pop(GuideItem *h, Py_ssize_t *n)
+static inline int32_t
+guide_pop(int32_t *h, int32_t *pos, const double *D, Py_ssize_t *n)
 {
-    GuideItem top = h[0], last = h[--(*n)];
+    const int32_t top = h[0], last = h[--(*n)];
+    pos[top] = -1;
+    if (*n == 0)
+        return top;
+    const double d = D[last];
     Py_ssize_t i = 0;
     for (;;) {
         Py_ssize_t c = 2 * i + 1;
         if (c >= *n)
             break;
-        if (c + 1 < *n && h[c + 1].d < h[c].d)
+        if (c + 1 < *n && D[h[c + 1]] < D[h[c]])
             c++;
-        if (!(h[c].d < last.d))
+        if (!(D[h[c]] < d))
             break;
         h[i] = h[c];
+        pos[h[i]] = (int32_t)(i + 1);
         i = c;
     }
-    if (*n > 0)
-        h[i] = last;
+    h[i] = last;
+    pos[last] = (int32_t)(i + 1);
     return top;
 }
 
@@ -151,12 +159,12 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     G->shift = shift;
     G->nqr = nqr;
     G->nqc = nqc;
-    /* arena: a row of scratch, W, the padded lattice's 4 edge arrays and D and
-     * done flags (as doubles), squares, spots, the Dijkstra's heap */
+    /* arena: a row of scratch, W, the padded lattice's 4 edge arrays and D,
+     * the Dijkstra's heap and places (two int32 per node, in one double),
+     * squares, spots */
     const Py_ssize_t npad = (nnr + 2) * (nnc + 2);
     const Py_ssize_t need = cols + nqr * nqc + 6 * npad + 5 * nqr * nqc +
-                            B * B * (Py_ssize_t)(sizeof(GuideSpot) / sizeof(double)) +
-                            (8 * npad + 8) * (Py_ssize_t)(sizeof(GuideItem) / sizeof(double) + 1);
+                            B * B * (Py_ssize_t)(sizeof(GuideSpot) / sizeof(double));
     if (need > guide_cap) {
         free(guide_mem);
         guide_mem = (double *)malloc((size_t)need * sizeof(double));
@@ -170,10 +178,9 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     double *scratch = guide_mem;
     double *W = scratch + cols;
     double *Dp = W + nqr * nqc; /* 4 edge arrays, then D, on the padded lattice */
-    double *done = Dp + 5 * npad;
-    double *sq = done + npad;
+    int32_t *heap = (int32_t *)(Dp + 5 * npad), *pos = heap + npad;
+    double *sq = Dp + 6 * npad;
     GuideSpot *spot = (GuideSpot *)(sq + 5 * nqr * nqc);
-    GuideItem *heap = (GuideItem *)(spot + B * B);
     G->sq = sq;
     G->spot = spot;
     for (int ku = 0; ku < B; ku++)
@@ -258,7 +265,7 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
     double *er = Dp, *ed = er + pn, *edr = ed + pn, *edl = edr + pn;
     for (Py_ssize_t u = 0; u < pn; u++) {
         Dp[4 * pn + u] = INFINITY;
-        done[u] = 0.0;
+        pos[u] = 0;
         er[u] = ed[u] = edr[u] = edl[u] = INFINITY;
     }
     double *D = Dp + 4 * pn;
@@ -289,24 +296,21 @@ guide_build(Guide *G, const unsigned char *blk, const void *cost, int ckind, Py_
             double seed = wg * guide_octile(fabs(yr - (double)gr), fabs(yc - (double)gc), dm1);
             const Py_ssize_t u = (i + 1) * pc + j + 1;
             D[u] = seed;
-            guide_heap_push(heap, &hn, (GuideItem){seed, (int32_t)u});
+            guide_sift_up(heap, pos, D, hn++, (int32_t)u);
         }
     while (hn > 0) {
-        GuideItem it = guide_heap_pop(heap, &hn);
-        const Py_ssize_t u = it.node;
-        if (done[u] != 0.0 || it.d > D[u])
-            continue;
-        done[u] = 1.0;
+        const Py_ssize_t u = guide_pop(heap, pos, D, &hn);
+        const double du = D[u];
         const Py_ssize_t nb[8] = {u + 1, u - 1, u + pc, u - pc, u + pc + 1, u - pc - 1, u + pc - 1, u - pc + 1};
         const double w8[8] = {er[u], er[u - 1], ed[u], ed[u - pc], edr[u], edr[u - pc - 1], edl[u], edl[u - pc + 1]};
         for (int k = 0; k < 8; k++) {
             const Py_ssize_t v = nb[k];
-            if (!(w8[k] < INFINITY) || done[v] != 0.0)
+            if (!(w8[k] < INFINITY) || pos[v] < 0)
                 continue;
-            const double nd = it.d + w8[k];
+            const double nd = du + w8[k];
             if (nd < D[v]) {
                 D[v] = nd;
-                guide_heap_push(heap, &hn, (GuideItem){nd, (int32_t)v});
+                guide_sift_up(heap, pos, D, pos[v] > 0 ? pos[v] - 1 : hn++, (int32_t)v);
             }
         }
     }
