@@ -170,7 +170,8 @@ def groups_of(points_ne: np.ndarray, link_m: float) -> np.ndarray:
         if np.array_equal(new, labels):
             break
         labels = new
-    _, dense = np.unique(labels, return_inverse=True)
+    # Dense numbers in the order of the lowest indices (each its own label): np.unique's inverse.
+    dense: np.ndarray = (np.cumsum(labels == np.arange(n)) - 1)[labels]
     return dense
 
 

@@ -91,6 +91,22 @@ class TestGroups:
         # Then the chain is one group and the last alone another
         assert groups_of(pts, 30.0).tolist() == [0, 0, 0, 1]
 
+    @pytest.mark.parametrize("seed", range(40))
+    def test_groups_are_the_connected_components_numbered_by_their_lowest_index(self, seed):
+        # Given random animals, some in clusters, and the components of the "within the link" graph
+        # found by label propagation to each component's lowest index, numbered densely
+        rng = np.random.default_rng(seed)
+        n = int(rng.integers(1, 30))
+        pts = rng.normal(0, 60, (n, 2)) + rng.integers(0, 3, (n, 1)) * 100.0
+        close = ((pts[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2) <= 30.0 ** 2
+        labels = np.arange(n)
+        while not np.array_equal(new := np.where(close, labels[None, :], n).min(axis=1), labels):
+            labels = new
+        want = np.unique(labels, return_inverse=True)[1].tolist()
+
+        # Then groups_of labels them alike
+        assert groups_of(pts, 30.0).tolist() == want
+
     def test_group_zone_is_set_by_its_most_sensitive_member(self):
         # Given an elk and a skittish animal 14 m apart
         elk, skittish = animal(0, 0, key=1), animal(10, 10, species="skittish", key=2)
