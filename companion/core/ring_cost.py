@@ -45,7 +45,7 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
         return None
     table = np.array(rings, dtype=float)
     cost = np.zeros(grid.shape, dtype=np.float32)
-    for value in np.unique(table[:, 0]):                     # slowest last: it wins where rings overlap
+    for value in sorted({r[0] for r in rings}):             # slowest last: it wins where rings overlap
         centers, radii = grid.disc_cells(table[table[:, 0] == value, 1:], pad_cells)
-        inflation.paint(cost, centers, radii, float(value))
+        inflation.paint(cost, centers, radii, value)
     return cost
