@@ -282,8 +282,10 @@ class TrackTable:
         for key in self._planned.keys() - now_tracks.keys():
             return f"track {key[1]} gone"
         for key, cur in now_tracks.items():
-            old = self._planned[key].at(at_s)
-            moved = math.hypot(cur.north_m - old.north_m, cur.east_m - old.east_m)
+            old = self._planned[key]            # predicted to at_s as PredictedAnimal.at does
+            dt = at_s - old.time_s
+            moved = math.hypot(cur.north_m - (old.north_m + old.v_north_m_s * dt),
+                               cur.east_m - (old.east_m + old.v_east_m_s * dt))
             if moved > self.config.replan_move_m:
                 return f"track {key[1]} moved {moved:.1f} m"
             dv = math.hypot(cur.v_north_m_s - old.v_north_m_s, cur.v_east_m_s - old.v_east_m_s)
