@@ -8,17 +8,31 @@ import numpy as np
 
 
 def project(pts: np.ndarray, cum: np.ndarray, p: np.ndarray) -> float:
-    """Arc length of the point of the polyline nearest to p."""
+    """Arc length of the point of the polyline nearest to p (the first
+    segment's on a tie). In plain floats, segment by segment: a plan has a
+    handful of corners, and numpy's per-call overhead made this most of a
+    guidance step. The same IEEE operations in the same order as the array
+    form (tests/core/test_polyline.py holds both), so the same result."""
     if len(pts) < 2:
         return 0.0
-    a, b = pts[:-1], pts[1:]
-    ab = b - a
-    length2 = (ab ** 2).sum(axis=1)
-    t = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.where(length2 > 0, length2, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    d2 = ((a + t[:, None] * ab - p) ** 2).sum(axis=1)
-    k = int(np.argmin(d2))
-    return float(cum[k] + t[k] * math.sqrt(length2[k]))
+    pn, pe = float(p[0]), float(p[1])
+    rows = pts.tolist()
+    an, ae = rows[0]
+    best_d2, best = math.inf, (0, 0.0, 0.0)
+    for k in range(1, len(rows)):
+        bn, be = rows[k]
+        abn, abe = bn - an, be - ae
+        length2 = abn * abn + abe * abe
+        t = ((pn - an) * abn + (pe - ae) * abe) / length2 if length2 > 0 else 0.0
+        t = t if t > 0.0 else 0.0             # np.clip's order: max with 0, then min with 1
+        t = t if t < 1.0 else 1.0
+        dn, de = an + t * abn - pn, ae + t * abe - pe
+        d2 = dn * dn + de * de
+        if d2 < best_d2:
+            best_d2, best = d2, (k - 1, t, length2)
+        an, ae = bn, be
+    k, t, length2 = best
+    return float(cum[k] + t * math.sqrt(length2))
 
 
 def point_at(pts: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
