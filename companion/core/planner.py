@@ -68,13 +68,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from companion.core import inflation, smoothing
+from companion.core import inflation
 from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig, StaticZone
 from companion.core.errors import InvalidInput, NoPath
 from companion.core.grid import GridSpec
 from companion.core.own_cells import block_own_cells, paper_radius_cells
 from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, approaching, sweep
 from companion.core.ring_cost import ring_time_cost
+from companion.core.route_memo import LastRoute
 from companion.core.search import Path, astar, escape
 from companion.core.species import SpeciesTable
 from companion.core.tracks import PredictedAnimal
@@ -113,7 +114,9 @@ class Plan:
 
 
 class Planner:
-    """Plans one path at a time; holds no state between plans but its config.
+    """Plans one path at a time; holds no state between plans but its config
+    and a memo of its last search (companion.core.route_memo: the same grid,
+    cost layers, start and goal give the same route, not searched again).
 
     `clock` (e.g. time.perf_counter, injected by the shell or a benchmark)
     only fills Plan.timings_ms; the plan itself never depends on it."""
@@ -130,6 +133,7 @@ class Planner:
         self.cruise_speed_m_s = cruise_speed_m_s
         self.ring_speed_fraction = ring_speed_fraction     # guidance flies rings at this x approach speed
         self.clock = clock
+        self._last_route = LastRoute()
         self.sweep_params = SweepParams(
             horizon_s=config.horizon_s, sigma_scale=config.sigma_scale, margin_m=config.margin_m,
             stopping_m=cruise_speed_m_s ** 2 / (2.0 * (decel_m_s2 or config.max_decel_m_s2)),
@@ -194,7 +198,7 @@ class Planner:
         start_escaped = path.start_escaped and (bool(inside) if margin > 0 else bool(blocked[start]))
         coming = start_escaped and any(approaching(z, vehicle[0], vehicle[1], now, self.sweep_params)
                                        for z in zones if z.key in inside)
-        corners = smoothing.prune(blocked, path.cells, cost)
+        corners = self._last_route.corners()      # of the route _search found
         ne = grid.cells_to_world(corners)
         ne[0] = vehicle[:2]
         exact_end = not (path.goal_substituted or clipped)
@@ -241,7 +245,8 @@ class Planner:
         goal_cell = grid.world_to_cell(*goal_ne)
         inside = _discs_at(grid, discs, vehicle)
         escape_cost = self._escape_cost(grid, discs, zones, inside, cost) if blocked[start] else None
-        path, unreachable = _route(blocked, cost, escape_cost, start, goal_cell, self.config.mode)
+        path, unreachable = self._last_route.route((blocked, cost, escape_cost, start, goal_cell, self.config.mode),
+                                                   _route)
         return blocked, cost, path, unreachable, clipped
 
     def _escape_cost(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone],
