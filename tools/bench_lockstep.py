@@ -23,24 +23,25 @@ the setpoints and the report unchanged too (the wire byte counters aside).
     .venv/bin/python tools/bench_lockstep.py [--flavor px4|ardupilot|both]
         [--family NAME --seed N] [--repeat 1] [--profile] [--direct]
 
-Target: >= 50x real time per core (issue 10 item 6). Reached at 5c9fcf1
-on `--direct --repeat 2`, back to back with main (2a2c938) on a 2-core
-machine with another flight on the other core, medians of 3 alternating
-runs: px4 56.9x (56.4-61.6; main 48.7x), both flavors 58.6x (main 49.3x);
-noise is +-15 %, so one run can still come out near 50x. What it took, each
-change digest-neutral: the goal substitute's flood (`_astar.nearest`, 7 %
-of a flight: a Dijkstra over the whole reachable area) became a
-breadth-first pass with a Dijkstra only on ties (4.4 -> 0.9 ms a call); the
-planner keeps its last search (a quarter of the 10 Hz replans find the
-same grid, cost layers, start and goal, and reuse route and corners); the
-guide's lattice Dijkstra queues each node once (-10 % of the guide);
-np.unique out of the grouping and ring-cost paths; material_change without
-a PredictedAnimal per track; guidance's projection in plain floats. Where
-the time goes now (py-spy, px4 flight): Planner.plan 36 % (the compiled A*
-13 %, about 45 % of it building the guide; the cost layers 7.7 %, zones
-and sweep 7 %), SITL World.step 25 % (judge 4.8 %, telemetry streams
-5.2 %), Node.tick 12 % (Guidance.follow 8.6 %), receiving 8.8 %, frozen
-dataclasses' __init__ 5.6 %.
+Target: >= 50x real time per core (issue 10 item 6). Reached on branch
+speed-on-main (the branch speed on 27bc091), `--direct --repeat 2` back to
+back with 27bc091 on a 2-core machine with other flights on the other core,
+medians of 3 alternating runs: px4 56.6x (27bc091: 51.7x), both flavors
+59.3x (51.2x); on the branch speed's base 2a2c938, before the lost-track
+memory, the same changes gave px4 63.3x against 49.3x. Noise is +-15 %, so
+one run can still come out near 50x. What it took, each change digest-
+neutral: the goal substitute's flood (`_astar.nearest`, 7 % of a flight: a
+Dijkstra over the whole reachable area) became a breadth-first pass with a
+Dijkstra only on ties (4.4 -> 0.9 ms a call); the planner keeps its last
+search (a quarter of the 10 Hz replans find the same grid, cost layers,
+start and goal, and reuse route and corners); the guide's lattice Dijkstra
+queues each node once (-10 % of the guide); np.unique out of the grouping
+and ring-cost paths; material_change without a PredictedAnimal per track;
+guidance's projection in plain floats. Where the time goes now (py-spy, px4
+flight): Planner.plan 36 % (the compiled A* 13 %, about 45 % of it building
+the guide; the cost layers 7.7 %, zones and sweep 7 %), SITL World.step 25 %
+(judge 4.8 %, telemetry streams 5.2 %), Node.tick 12 % (Guidance.follow 8.6
+%), receiving 8.8 %, frozen dataclasses' __init__ 5.6 %.
 """
 
 from __future__ import annotations
