@@ -23,12 +23,12 @@ the setpoints and the report unchanged too (the wire byte counters aside).
     .venv/bin/python tools/bench_lockstep.py [--flavor px4|ardupilot|both]
         [--family NAME --seed N] [--repeat 1] [--profile] [--direct]
 
-Target: >= 50x real time per core (issue 10 item 6). Reached on branch
-speed-on-main (the branch speed on 27bc091), `--direct --repeat 2` back to
-back with 27bc091 on a 2-core machine with other flights on the other core,
-medians of 3 alternating runs: px4 56.6x (27bc091: 51.7x), both flavors
-59.3x (51.2x); on the branch speed's base 2a2c938, before the lost-track
-memory, the same changes gave px4 63.3x against 49.3x. Noise is +-15 %, so
+Target: >= 50x real time per core (issue 10 item 6). Reached at af07962,
+`--direct --repeat 2` back to back with 27bc091 (the tree before them) on a
+2-core machine with other flights on the other core, medians of 3
+alternating runs: px4 56.6x (27bc091: 51.7x), both flavors 59.3x (51.2x);
+the same changes on 2a2c938 (before the lost-track memory) gave px4 63.3x
+against 49.3x, and af07962 alone beside a sweep 63.3x. Noise is +-15 %, so
 one run can still come out near 50x. What it took, each change digest-
 neutral: the goal substitute's flood (`_astar.nearest`, 7 % of a flight: a
 Dijkstra over the whole reachable area) became a breadth-first pass with a
