@@ -14,6 +14,9 @@ tempfile / io / glob, nothing of time or socket.
 from __future__ import annotations
 
 import ast
+import logging
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -60,8 +63,26 @@ def io_calls(source: str, filename: str = "<source>") -> list[str]:
 
 
 def test_the_import_contracts_hold():
-    assert lint_imports(config_filename=str(ROOT / "pyproject.toml"), no_cache=True, no_logo=True) == 0, \
-        "an import breaks a contract of pyproject.toml [tool.importlinter] (see the report above)"
+    with logging_left_as_it_was():
+        result = lint_imports(config_filename=str(ROOT / "pyproject.toml"), no_cache=True, no_logo=True)
+    assert result == 0, "an import breaks a contract of pyproject.toml [tool.importlinter] (see the report above)"
+
+
+@contextmanager
+def logging_left_as_it_was() -> Iterator[None]:
+    """import-linter's CLI configures logging (logging.config: every logger
+    that exists is disabled, the root's level raised), and the tests that run
+    after this one in the same process read the companion's log records."""
+    root_level, root_handlers = logging.root.level, list(logging.root.handlers)
+    loggers = [lg for lg in logging.root.manager.loggerDict.values() if isinstance(lg, logging.Logger)]
+    disabled = [lg.disabled for lg in loggers]
+    try:
+        yield
+    finally:
+        logging.root.setLevel(root_level)
+        logging.root.handlers[:] = root_handlers
+        for lg, was in zip(loggers, disabled):
+            lg.disabled = was
 
 
 @pytest.mark.parametrize("module", PURE_MODULES)
