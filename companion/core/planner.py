@@ -65,6 +65,7 @@ import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -111,6 +112,17 @@ class Plan:
     def reaches_goal(self) -> bool:
         """True when following the plan arrives at the requested goal."""
         return not (self.goal_substituted or self.goal_clipped)
+
+
+class _Searched(NamedTuple):
+    """One window's search (Planner._search)."""
+    blocked: np.ndarray
+    path: Path
+    unreachable: bool                  # escaping, and the goal cut off
+    clipped: bool                      # the goal lies beyond the window
+    start: tuple[int, int]             # the vehicle's cell
+    inside: set[tuple[int, int]]       # keys of the zones whose discs hold the vehicle
+    inflate_s: float                   # building the grid took this long (with a clock)
 
 
 class Planner:
@@ -176,11 +188,9 @@ class Planner:
         t1 = tick() if tick else 0.0
 
         statics = (*cfg.static_zones, *static_zones)
-        spent = [0.0]
         grid = window(vehicle, goal, cfg, self.geofence)
         try:
-            blocked, cost, path, unreachable, clipped = self._search(grid, vehicle, goal, statics, zones, discs,
-                                                                     margin, now, spent)
+            found = self._search(grid, vehicle, goal, statics, zones, discs, margin, now)
         except NoPath:
             # Walls that reach past the window's margin (a ring of animals round
             # the goal) may leave a way round it: look as wide as the window goes.
@@ -188,20 +198,18 @@ class Planner:
             if wide == grid:
                 raise
             grid = wide
-            blocked, cost, path, unreachable, clipped = self._search(grid, vehicle, goal, statics, zones, discs,
-                                                                     margin, now, spent)
-        start = grid.world_to_cell(vehicle[0], vehicle[1])
-        inside = _discs_at(grid, discs, vehicle)
+            found = self._search(grid, vehicle, goal, statics, zones, discs, margin, now)
+        blocked, path, inside = found.blocked, found.path, found.inside
         t3 = tick() if tick else 0.0
 
         # With the hysteresis band the grid says too much: ask the zones themselves.
-        start_escaped = path.start_escaped and (bool(inside) if margin > 0 else bool(blocked[start]))
+        start_escaped = path.start_escaped and (bool(inside) if margin > 0 else bool(blocked[found.start]))
         coming = start_escaped and any(approaching(z, vehicle[0], vehicle[1], now, self.sweep_params)
                                        for z in zones if z.key in inside)
         corners = self._last_route.corners()      # of the route _search found
         ne = grid.cells_to_world(corners)
         ne[0] = vehicle[:2]
-        exact_end = not (path.goal_substituted or clipped)
+        exact_end = not (path.goal_substituted or found.clipped)
         if exact_end and len(ne) > 1:
             ne[-1] = goal[:2]
         elif exact_end:
@@ -216,7 +224,7 @@ class Planner:
         end = waypoints[-1]
         timings = {}
         if tick:
-            inflate = spent[0]
+            inflate = found.inflate_s
             timings = {"predict": 1e3 * (t1 - t0), "inflate": 1e3 * inflate, "search": 1e3 * (t3 - t1 - inflate),
                        "smooth": 1e3 * (t4 - t3), "total": 1e3 * (t4 - t0)}
         if start_escaped or path.goal_substituted:
@@ -225,21 +233,19 @@ class Planner:
         return Plan(
             time_s=now, waypoints_ned=waypoints, cells=path.cells, grid=grid, blocked=blocked,
             start_escaped=start_escaped, goal_substituted=path.goal_substituted,
-            goal_clipped=clipped, goal_ned=(float(end[0]), float(end[1]), float(goal[2])),
+            goal_clipped=found.clipped, goal_ned=(float(end[0]), float(end[1]), float(goal[2])),
             requested_goal_ned=goal, length_m=_polyline_length(ne), expanded=path.expanded,
-            zones=zones, discs=discs, timings_ms=timings, goal_unreachable=unreachable,
+            zones=zones, discs=discs, timings_ms=timings, goal_unreachable=found.unreachable,
             animal_approaching=coming)
 
     def _search(self, grid: GridSpec, vehicle: tuple[float, float, float], goal: tuple[float, float, float],
                 statics: Sequence[StaticZone], zones: Sequence[AnimalZone], discs: tuple[Disc, ...], margin: float,
-                now: float, spent: list[float]) -> tuple[np.ndarray, np.ndarray | None, Path, bool, bool]:
-        """Blocked grid, cost layer, path, goal cut off, goal clipped on one window;
-        adds the time spent building the grid to spent[0] (with a clock)."""
+                now: float) -> _Searched:
+        """The grid, its route and what the plan needs of them, on one window."""
         tick = self.clock
         t0 = tick() if tick else 0.0
         blocked, cost = self._blocked(grid, statics, zones, _grown(discs, margin), now)
-        if tick:
-            spent[0] += tick() - t0
+        inflate_s = tick() - t0 if tick else 0.0
         start = grid.world_to_cell(vehicle[0], vehicle[1])
         goal_ne, clipped = clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
@@ -247,7 +253,7 @@ class Planner:
         escape_cost = self._escape_cost(grid, discs, zones, inside, cost) if blocked[start] else None
         path, unreachable = self._last_route.route((blocked, cost, escape_cost, start, goal_cell, self.config.mode),
                                                    _route)
-        return blocked, cost, path, unreachable, clipped
+        return _Searched(blocked, path, unreachable, clipped, start, inside, inflate_s)
 
     def _escape_cost(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone],
                      inside: set[tuple[int, int]], cost: np.ndarray | None) -> np.ndarray | None:

@@ -79,8 +79,7 @@ def draw(family: Family, seed: int, species_table: SpeciesTable | None = None) -
     table = species_table if species_table is not None else load_species()
     for attempt in range(family.max_redraws + 1):
         rng = np.random.default_rng([seed, attempt])
-        scenario = _draw_once(family, seed, rng)
-        scenario["time_limit_s"] = _r(scenario["time_limit_s"] + _enclosure_allowance(family, scenario, table))
+        scenario = _draw_once(family, seed, rng, table)
         if inside_box(scenario, family.survey_box_half_m) and solvable(
                 scenario, family.clearance_margin_m, table,
                 corridors=family.corridors, half_m=family.survey_box_half_m):
@@ -91,22 +90,23 @@ def draw(family: Family, seed: int, species_table: SpeciesTable | None = None) -
                       f"no solvable draw for seed {seed} in {family.max_redraws + 1} attempts")
 
 
-def _draw_once(family: Family, seed: int, rng: np.random.Generator) -> dict[str, Any]:
+def _draw_once(family: Family, seed: int, rng: np.random.Generator, table: SpeciesTable) -> dict[str, Any]:
     flavor = family.flavor if family.flavor != "both" else FLAVORS[int(rng.integers(2))]
     waypoints, altitude, speed = _survey(family, rng)
-    animals = _animals(family, rng, waypoints, speed) + _ring(family, rng, waypoints)
+    animals = _animals(family, rng, waypoints, speed)
+    ring = _ring(family, rng, waypoints)
     return {
         "name": f"{family.name}-{seed}",
         "flavor": flavor,
         "seed": int(rng.integers(0, 2**32 - 1)),
-        "time_limit_s": _time_limit(family, waypoints, speed),
+        "time_limit_s": _r(_time_limit(family, waypoints, speed) + _enclosure_allowance(family, ring, table)),
         "origin": {"lat_deg": family.origin.lat_deg, "lon_deg": family.origin.lon_deg,
                    "alt_m": family.origin.alt_m},
         "vehicle": {"north_m": 0.0, "east_m": 0.0, "down_m": 0.0,
                     "yaw_deg": _r(rng.uniform(0.0, 360.0))},
         "wind": _wind(family, rng),
         "detector": _detector(family, rng),
-        "animals": animals,
+        "animals": animals + ring,
         "mission": {"takeoff_alt_m": altitude, "cruise_speed_m_s": speed, "acceptance_radius_m": 2.0,
                     "arm_and_takeoff": True, "final_action": "hold",
                     "waypoints": [{"north_m": n, "east_m": e} for n, e in waypoints]},
@@ -125,10 +125,10 @@ def _time_limit(family: Family, waypoints: list[tuple[float, float]], speed_m_s:
     return max(family.time_limit_s, _r(TIME_PER_SURVEY * path_m / speed_m_s + TAKEOFF_LANDING_S))
 
 
-def _enclosure_allowance(family: Family, scenario: dict[str, Any], table: SpeciesTable) -> float:
-    """The module docstring's time for an enclosed waypoint: the wait, and
-    the way in and out from beyond the farthest ring's caution rings."""
-    ring = [a for a in scenario["animals"] if str(a.get("id", "")).startswith("ring-")]
+def _enclosure_allowance(family: Family, ring: list[dict[str, Any]], table: SpeciesTable) -> float:
+    """The module docstring's time for an enclosed waypoint (`ring`: its
+    animals): the wait, and the way in and out from beyond the farthest
+    ring's caution rings."""
     if family.enclosure is None or not ring:
         return 0.0
     species = table.get(ring[0]["species"])

@@ -114,6 +114,12 @@ def unpack_target(t: ControlTarget, rate_max_yaw_rad_s: float) -> tuple:
             pd is not None or fd is not None or ad is None)
 
 
+def idle_thrusts(vehicle: VehicleParams, c: ControllerParams) -> tuple[float, float, float, float]:
+    """Each rotor's thrust (N) at idle throttle."""
+    f = c.idle_throttle * vehicle.motor_max_thrust_n
+    return (f, f, f, f)
+
+
 class Controller:
     """The cascade with its integrators. Pure apart from its own state.
 
@@ -141,8 +147,7 @@ class Controller:
     def idle(self) -> tuple[float, float, float, float]:
         """Armed on the ground: integrators cleared, rotors at idle thrust."""
         self.reset()
-        f = self.params.idle_throttle * self.vehicle.motor_max_thrust_n
-        return (f, f, f, f)
+        return idle_thrusts(self.vehicle, self.params)
 
     def update(self, state: QuadState, target: ControlTarget,
                dt: float) -> tuple[float, float, float, float]:

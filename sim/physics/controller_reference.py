@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 from companion.core.errors import InvalidInput
 from sim.physics.control_target import ControlTarget
-from sim.physics.controller import _wrap_pi, cascade_gains, unpack_target
+from sim.physics.controller import _wrap_pi, cascade_gains, idle_thrusts, unpack_target
 from sim.physics.controller_params import ControllerParams
 from sim.physics.dynamics import QuadState
 from sim.physics.mixer import allocate, mixer_constants
@@ -55,8 +55,7 @@ class ReferenceController:
     def idle(self) -> tuple[float, float, float, float]:
         """Armed on the ground: integrators cleared, rotors at idle thrust."""
         self.reset()
-        f = self.params.idle_throttle * self.vehicle.motor_max_thrust_n
-        return (f, f, f, f)
+        return idle_thrusts(self.vehicle, self.params)
 
     def update(self, state: QuadState, target: ControlTarget,
                dt: float) -> tuple[float, float, float, float]:
