@@ -61,6 +61,7 @@ planner:
   max_decel_m_s2: 2.0           # stopping distance v^2 / (2 a) at cruise speed is added to every keep-out
   group_link_m: 30.0            # animals this close (transitively) are one group: most sensitive member rules
   ring_speed_cost: true         # caution rings cost their slow flight (approach speed): the search minimises time
+  pass_behind: true             # a walker's swept discs block only a route that gets there before it has left them
   cost_band: false              # Nav2-style soft cost beyond the hard radius (extra clearance when cheap)
   cost_band_m: 30.0
   cost_band_weight: 2.0

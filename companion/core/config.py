@@ -162,6 +162,7 @@ class PlannerConfig:
     max_decel_m_s2: float = 2.0
     group_link_m: float = 30.0
     ring_speed_cost: bool = True      # caution rings cost their slow flight: the search minimises time
+    pass_behind: bool = True          # a walker's discs block only a route there before it has left (core.passing)
     cost_band: bool = False
     cost_band_m: float = 30.0
     cost_band_weight: float = 2.0
@@ -280,8 +281,7 @@ class TracksConfig:
     replan_move_m: float = 5.0
     replan_velocity_m_s: float = 1.0
     velocity_smoothing_s: float = 4.0   # reported velocities averaged over about this long (0: off) ...
-    # ... unless a report is this many sigmas off (2-D: noise passes k in exp(-k²/2) of reports, 4e-6 at 5).
-    velocity_reset_sigmas: float = 5.0
+    velocity_reset_sigmas: float = 5.0  # ... unless a report is this far off (2-D noise: exp(-k²/2) of them)
     roam_window_s: float = 0.0          # history that tells a meandering animal from a walker (0: off; core.roaming)
     lost_memory_s: float = 300.0        # a lost track is remembered standing this long (core.track_memory)
 

@@ -104,3 +104,34 @@ class GridSpec:
     def _fractional_cell(self, north_m: float, east_m: float) -> tuple[float, float]:
         return ((north_m - self.origin_north_m) / self.cell_m,
                 (east_m - self.origin_east_m) / self.cell_m)
+
+
+def _cell_range(origin: float, cell: float, count: int, lo: float, hi: float) -> tuple[int, int]:
+    """Index range [a, b) of cells that intersect [lo, hi]."""
+    a = max(0, math.floor((lo - origin) / cell))
+    b = min(count, math.ceil((hi - origin) / cell))
+    return a, b
+
+
+def block_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float, e0: float, e1: float) -> None:
+    """Block every cell that intersects the box (a static zone)."""
+    r0, r1 = _cell_range(grid.origin_north_m, grid.cell_m, grid.rows, n0, n1)
+    c0, c1 = _cell_range(grid.origin_east_m, grid.cell_m, grid.cols, e0, e1)
+    if r0 < r1 and c0 < c1:
+        blocked[r0:r1, c0:c1] = True
+
+
+def block_outside_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float, e0: float, e1: float) -> None:
+    """Block every cell not wholly inside the box."""
+    cell = grid.cell_m
+    first_r = max(0, math.ceil((n0 - grid.origin_north_m) / cell - 1e-9))
+    end_r = min(grid.rows, math.floor((n1 - grid.origin_north_m) / cell + 1e-9))
+    first_c = max(0, math.ceil((e0 - grid.origin_east_m) / cell - 1e-9))
+    end_c = min(grid.cols, math.floor((e1 - grid.origin_east_m) / cell + 1e-9))
+    if not (first_r < end_r and first_c < end_c):
+        blocked[:] = True
+        return
+    blocked[:first_r] = True
+    blocked[end_r:] = True
+    blocked[:, :first_c] = True
+    blocked[:, end_c:] = True

@@ -27,6 +27,10 @@ Following a path
   after the vehicle was last inside a ring (a track dropped for a moment
   must not let it speed up beside the animal); and a closing-speed limit
   toward each keep-out so the vehicle could stop before its edge.
+* Inside a ring the position setpoint stays within (cap - feed-forward) /
+  POSITION_GAIN_PER_S of the vehicle (at least the lead): the autopilot adds
+  gain x position error to the feed-forward, and a safe point 2-3 m off, sent
+  alone, flew a hovering drone to 2.005 m/s in a 2 m/s ring (demo, busy host).
 * The commanded horizontal velocity turns at most max_accel_m_s2 (a replan
   that flicks the path's direction must not jerk the vehicle into an
   overshoot), and is then cut to this tick's speed limit, so the limit
@@ -68,6 +72,7 @@ from companion.core.errors import InvalidInput
 from companion.core.messages import Setpoint
 from companion.core.polyline import point_at, project
 from companion.core.prediction import AnimalZone
+from companion.core.setpoint_clamp import clamp_setpoint
 from companion.core.state import NedState
 
 if TYPE_CHECKING:   # the planner is guidance's input, not a dependency
@@ -77,6 +82,9 @@ if TYPE_CHECKING:   # the planner is guidance's input, not a dependency
 _MIN_YAW_SPEED_M_S = 0.3
 # A last command older than this is forgotten (the stream stopped; start afresh).
 _TURN_MEMORY_S = 0.5
+# Velocity per metre of position error the autopilot adds: the larger default of PX4's MPC_XY_P
+# (0.95, mc_pos_control) and ArduCopter's PSC_POSXY_P (1.0, AC_PosControl.cpp POSCONTROL_POS_XY_P).
+POSITION_GAIN_PER_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -188,6 +196,8 @@ class Guidance:
             scale = ring_cap / total
             velocity, v_down = velocity * scale, v_down * scale
             down = vehicle.down_m + (down - vehicle.down_m) * scale
+        if ring_cap < math.inf:
+            target = _near_vehicle(target, here, ring_cap - float(np.hypot(*velocity)), lead)
         yaw = self._yaw_limited(self._yaw(vehicle, velocity, zones, now), now)
         setpoint = Setpoint(now, float(target[0]), float(target[1]), down,
                             float(velocity[0]), float(velocity[1]), v_down, yaw)
@@ -243,32 +253,8 @@ class Guidance:
         return self.clamp(Setpoint(now, float(n), float(e), float(d), 0.0, 0.0, 0.0, vehicle.yaw_rad))
 
     def clamp(self, sp: Setpoint) -> Setpoint:
-        """The setpoint inside the geofence and the speed limits."""
-        cfg = self.config
-        n, e, d = sp.north_m, sp.east_m, sp.down_m
-        vn, ve, vd = sp.v_north_m_s, sp.v_east_m_s, sp.v_down_m_s
-        fence = cfg.geofence
-        if fence.enabled:
-            n = min(max(n, fence.north_min_m), fence.north_max_m)
-            e = min(max(e, fence.east_min_m), fence.east_max_m)
-            d = min(max(d, -fence.altitude_max_m), -fence.altitude_min_m)
-            # At a wall, no velocity pointing further out.
-            if vn is not None and ((n >= fence.north_max_m and vn > 0) or (n <= fence.north_min_m and vn < 0)):
-                vn = 0.0
-            if ve is not None and ((e >= fence.east_max_m and ve > 0) or (e <= fence.east_min_m and ve < 0)):
-                ve = 0.0
-            if vd is not None and ((d <= -fence.altitude_max_m and vd < 0) or (d >= -fence.altitude_min_m and vd > 0)):
-                vd = 0.0
-        if vd is not None:
-            vd = min(max(vd, -cfg.max_climb_m_s), cfg.max_descent_m_s)
-        if vn is not None and ve is not None:
-            horizontal = math.hypot(vn, ve)
-            total = math.hypot(horizontal, vd or 0.0)
-            if total > cfg.max_speed_m_s:
-                scale = cfg.max_speed_m_s / total
-                vn, ve = vn * scale, ve * scale
-                vd = vd * scale if vd is not None else None
-        return Setpoint(sp.time_s, n, e, d, vn, ve, vd, sp.yaw_rad, sp.yaw_rate_rad_s)
+        """The setpoint inside the geofence and the speed limits (companion.core.setpoint_clamp)."""
+        return clamp_setpoint(self.config, sp)
 
     # --- parts -------------------------------------------------------------------
 
@@ -391,6 +377,13 @@ def _zone_limits(zones: Sequence[AnimalZone], vehicle: VehicleState, direction: 
                 if limit < speed:
                     speed, why = limit, "keep_out"
     return _ZoneLimits(speed, why, nearest, in_caution_ring, ring_cap, inside_cap)
+
+
+def _near_vehicle(target: np.ndarray, here: np.ndarray, headroom_m_s: float, lead_m: float) -> np.ndarray:
+    """The target no farther from the vehicle than its position error adds `headroom_m_s`."""
+    offset = target - here
+    reach, size = max(headroom_m_s / POSITION_GAIN_PER_S, lead_m), float(np.hypot(*offset))
+    return target if size <= reach else here + offset * (reach / size)
 
 
 def _check_vehicle(vehicle: VehicleState) -> None:

@@ -124,7 +124,8 @@ class Navigator:
             self.plan = self.planner.plan((vehicle.north_m, vehicle.east_m, vehicle.down_m),
                                           (goal.north_m, goal.east_m, goal.down_m),
                                           tracks.predict(now), now=now,
-                                          hysteresis=now < self._escape_commit_until)
+                                          hysteresis=now < self._escape_commit_until,
+                                          keep=self.plan if self.plan_error is None else None)
         except (PlanningError, InvalidInput) as exc:
             if self.plan_error is not type(exc):
                 log.warning("planning failed: %s", exc)

@@ -50,13 +50,16 @@ one that keeps its distance.
 cell it stands in now, nothing is predicted or inflated; `paper_n: n` is the
 paper's improved A*, the cross of n cells about that cell (companion.core.own_cells).
 
+A walker's discs block only a route that gets there before it has left them
+(`pass_behind`, companion.core.passing: a few searches, each blocking what the
+last route reached too soon); standing animals' discs always block.
+
 Search
 ------
-companion.core.search's A*, in octile mode with its guided heuristic: still
-optimal under the cost layer, but it does not flood the pockets the keep-outs
-make or the caution rings the straight line ignores (tools/bench_replan.py:
-45k cells expanded where the plain octile heuristic expands 280k). Among
-equally cheap paths it may pick another one than the plain heuristic would.
+companion.core.search's A*, octile mode with its guided heuristic: optimal
+under the cost layer without flooding the keep-outs' pockets or the rings
+(tools/bench_replan.py: 45k cells expanded where plain octile expands 280k);
+among equally cheap paths it may pick another one than plain octile would.
 """
 
 from __future__ import annotations
@@ -64,7 +67,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -72,10 +75,12 @@ import numpy as np
 from companion.core import inflation
 from companion.core.config import CompanionConfig, GeofenceConfig, PlannerConfig, StaticZone
 from companion.core.errors import InvalidInput, NoPath
-from companion.core.grid import GridSpec
+from companion.core.grid import GridSpec, block_box, block_outside_box
 from companion.core.own_cells import block_own_cells, paper_radius_cells
+from companion.core.passing import reached_too_soon, route_behind, split
 from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, approaching, sweep
 from companion.core.ring_cost import ring_time_cost
+from companion.core.route_keeping import kept_route
 from companion.core.route_memo import LastRoute
 from companion.core.search import Path, astar, escape
 from companion.core.species import SpeciesTable
@@ -92,7 +97,7 @@ GEOMETRY_PAD_CELLS = 2.2
 class Plan:
     time_s: float
     waypoints_ned: np.ndarray                 # K×3 (north, east, down) metres; row 0 = the vehicle
-    cells: np.ndarray                         # N×2 (row, col) cell path, start..end
+    cells: np.ndarray                         # N×2 (row, col): the search's cell path (a kept route aside)
     grid: GridSpec
     blocked: np.ndarray                       # the hard blocked grid (read-only), for drawing
     start_escaped: bool
@@ -122,6 +127,7 @@ class _Searched(NamedTuple):
     clipped: bool                      # the goal lies beyond the window
     start: tuple[int, int]             # the vehicle's cell
     inside: set[tuple[int, int]]       # keys of the zones whose discs hold the vehicle
+    cost: np.ndarray | None            # the search's cost layer
     inflate_s: float                   # building the grid took this long (with a clock)
 
 
@@ -164,13 +170,16 @@ class Planner:
 
     def plan(self, vehicle_ned: Sequence[float], goal_ned: Sequence[float],
              predicted_animals: Sequence[PredictedAnimal] = (),
-             static_zones: Sequence[StaticZone] = (), now: float = 0.0, hysteresis: bool = False) -> Plan:
+             static_zones: Sequence[StaticZone] = (), now: float = 0.0, hysteresis: bool = False,
+             keep: Plan | None = None) -> Plan:
         """A path from the vehicle to the goal around every keep-out; see the
         module docstring. `static_zones` add to the configured ones.
         `hysteresis` (the navigator keeps it on for a while after an escape):
         the grid keeps `escape_margin_m` more than the zones, but only the
         zones themselves make an escape — the drone settles that far out,
-        and an edge wobbling by less does not flip it to escaping again."""
+        and an edge wobbling by less does not flip it to escaping again.
+        `keep`: the plan being flown; its route is kept while it stays free
+        and about as quick (companion.core.route_keeping)."""
         tick = self.clock
         t0 = tick() if tick else 0.0
         vehicle = _point("vehicle_ned", vehicle_ned)
@@ -187,10 +196,10 @@ class Planner:
         margin = cfg.escape_margin_m if hysteresis else 0.0
         t1 = tick() if tick else 0.0
 
-        statics = (*cfg.static_zones, *static_zones)
+        statics, every = (*cfg.static_zones, *static_zones), discs
         grid = window(vehicle, goal, cfg, self.geofence)
         try:
-            found = self._search(grid, vehicle, goal, statics, zones, discs, margin, now)
+            found, discs = self._search_behind(grid, vehicle, goal, statics, zones, discs, margin, now)
         except NoPath:
             # Walls that reach past the window's margin (a ring of animals round
             # the goal) may leave a way round it: look as wide as the window goes.
@@ -198,7 +207,7 @@ class Planner:
             if wide == grid:
                 raise
             grid = wide
-            found = self._search(grid, vehicle, goal, statics, zones, discs, margin, now)
+            found, discs = self._search_behind(grid, vehicle, goal, statics, zones, discs, margin, now)
         blocked, path, inside = found.blocked, found.path, found.inside
         t3 = tick() if tick else 0.0
 
@@ -206,14 +215,15 @@ class Planner:
         start_escaped = path.start_escaped and (bool(inside) if margin > 0 else bool(blocked[found.start]))
         coming = start_escaped and any(approaching(z, vehicle[0], vehicle[1], now, self.sweep_params)
                                        for z in zones if z.key in inside)
-        corners = self._last_route.corners()      # of the route _search found
-        ne = grid.cells_to_world(corners)
-        ne[0] = vehicle[:2]
-        exact_end = not (path.goal_substituted or found.clipped)
-        if exact_end and len(ne) > 1:
-            ne[-1] = goal[:2]
-        elif exact_end:
-            ne = np.vstack((ne, goal[:2]))
+        ne = self._route_ne(grid, vehicle, goal, found)
+        if keep is not None and keep.reaches_goal and keep.requested_goal_ned == goal and not (
+                start_escaped or blocked[found.start] or path.goal_substituted or found.clipped):
+            chosen = {id(d) for d in discs}
+            unblocked = [d for d in every if id(d) not in chosen]
+            kept = kept_route(keep.waypoints_ned[:, :2], vehicle[:2], grid, blocked, found.cost, ne, lambda route: not
+                              reached_too_soon(route, unblocked, now=now, cruise_speed_m_s=self.cruise_speed_m_s,
+                                               pad_m=GEOMETRY_PAD_CELLS * grid.cell_m + margin))
+            ne = ne if kept is None else kept
         down = np.full((len(ne), 1), goal[2])
         down[0, 0] = vehicle[2]
         waypoints = np.hstack((ne, down))
@@ -238,22 +248,49 @@ class Planner:
             zones=zones, discs=discs, timings_ms=timings, goal_unreachable=found.unreachable,
             animal_approaching=coming)
 
+    def _search_behind(self, grid: GridSpec, vehicle: tuple[float, float, float], goal: tuple[float, float, float],
+                       statics: Sequence[StaticZone], zones: Sequence[AnimalZone], discs: tuple[Disc, ...],
+                       margin: float, now: float) -> tuple[_Searched, tuple[Disc, ...]]:
+        """_search, behind walkers where the route passes after them (core.passing); and the discs it blocked.
+        Every disc's caution ring keeps its slow-flight cost: passing behind a herd is flown inside its ring."""
+        rings = self._rings(grid, discs, zones)
+
+        def search(chosen: tuple[Disc, ...]) -> _Searched:
+            return self._search(grid, vehicle, goal, statics, zones, chosen, margin, now, (discs, rings))
+
+        always, passable = split(discs)
+        if not (self.config.pass_behind and passable):
+            return search(discs), discs
+        return route_behind(search, lambda found: self._route_ne(grid, vehicle, goal, found), always, passable,
+                            now=now, cruise_speed_m_s=self.cruise_speed_m_s,
+                            pad_m=GEOMETRY_PAD_CELLS * grid.cell_m + margin)
+
+    def _route_ne(self, grid: GridSpec, vehicle: tuple[float, float, float], goal: tuple[float, float, float],
+                  found: _Searched) -> np.ndarray:
+        """The last route's corners (north, east) as flown: from the vehicle, to the goal unless substituted or clipped."""
+        ne = grid.cells_to_world(self._last_route.corners())
+        ne[0] = vehicle[:2]
+        if not (found.path.goal_substituted or found.clipped):
+            ne = np.vstack((ne[:-1], goal[:2])) if len(ne) > 1 else np.vstack((ne, goal[:2]))
+        return ne
+
     def _search(self, grid: GridSpec, vehicle: tuple[float, float, float], goal: tuple[float, float, float],
                 statics: Sequence[StaticZone], zones: Sequence[AnimalZone], discs: tuple[Disc, ...], margin: float,
-                now: float) -> _Searched:
-        """The grid, its route and what the plan needs of them, on one window."""
+                now: float, rings: tuple[tuple[Disc, ...], np.ndarray | None]) -> _Searched:
+        """The grid, its route and what the plan needs of them, on one window:
+        `discs` block, `rings` (every disc, and its ring cost layer) slow."""
         tick = self.clock
         t0 = tick() if tick else 0.0
-        blocked, cost = self._blocked(grid, statics, zones, _grown(discs, margin), now)
+        blocked, cost = self._blocked(grid, statics, zones, _grown(discs, margin), now, rings[1])
         inflate_s = tick() - t0 if tick else 0.0
         start = grid.world_to_cell(vehicle[0], vehicle[1])
         goal_ne, clipped = clip_goal(grid, vehicle[:2], goal[:2])
         goal_cell = grid.world_to_cell(*goal_ne)
         inside = _discs_at(grid, discs, vehicle)
-        escape_cost = self._escape_cost(grid, discs, zones, inside, cost) if blocked[start] else None
+        escape_cost = self._escape_cost(grid, rings[0], zones, inside, cost) if blocked[start] else None
         path, unreachable = self._last_route.route((blocked, cost, escape_cost, start, goal_cell, self.config.mode),
                                                    _route)
-        return _Searched(blocked, path, unreachable, clipped, start, inside, inflate_s)
+        return _Searched(blocked, path, unreachable, clipped, start, inside, cost, inflate_s)
 
     def _escape_cost(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone],
                      inside: set[tuple[int, int]], cost: np.ndarray | None) -> np.ndarray | None:
@@ -269,10 +306,9 @@ class Planner:
         return rings if cost is None else cost + rings
 
     def _blocked(self, grid: GridSpec, static_zones: Sequence[StaticZone], zones: Sequence[AnimalZone],
-                 discs: Sequence[Disc], now: float) -> tuple[np.ndarray, np.ndarray | None]:
+                 discs: Sequence[Disc], now: float, rings: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
         """The blocked grid (fence, static zones, animals) and the cost layer:
-        the optional cost band and the caution rings' slow flight
-        (companion.core.ring_cost), whichever costs more."""
+        the optional cost band and `rings`, whichever costs more."""
         cfg = self.config
         blocked = self._static_blocked(grid, static_zones)
         cost = None
@@ -285,23 +321,27 @@ class Planner:
             if cfg.cost_band and cfg.cost_band_m > 0 and cfg.cost_band_weight > 0:
                 cost = inflation.cost_band(grid.shape, centers, radii,
                                            cfg.cost_band_m / grid.cell_m, cfg.cost_band_weight)
-            if cfg.ring_speed_cost:
-                rings = ring_time_cost(grid, discs, zones, cruise_speed_m_s=self.cruise_speed_m_s,
-                                       speed_fraction=self.ring_speed_fraction, pad_cells=GEOMETRY_PAD_CELLS)
-                if rings is not None:
-                    cost = rings if cost is None else np.maximum(cost, rings)
+        if rings is not None:
+            cost = rings if cost is None else np.maximum(cost, rings)
         return blocked, cost
+
+    def _rings(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone]) -> np.ndarray | None:
+        """The caution rings' slow flight (companion.core.ring_cost), if the search counts it."""
+        if not (self.config.ring_speed_cost and discs) or paper_radius_cells(self.config) is not None:
+            return None
+        return ring_time_cost(grid, discs, zones, cruise_speed_m_s=self.cruise_speed_m_s,
+                              speed_fraction=self.ring_speed_fraction, pad_cells=GEOMETRY_PAD_CELLS)
 
     def _static_blocked(self, grid: GridSpec, zones: Sequence[StaticZone]) -> np.ndarray:
         blocked = grid.empty()
         if self.geofence is not None:
             f = self.geofence
-            _block_outside_box(grid, blocked, f.north_min_m, f.north_max_m, f.east_min_m, f.east_max_m)
+            block_outside_box(grid, blocked, f.north_min_m, f.north_max_m, f.east_min_m, f.east_max_m)
         circles = [z for z in zones if not z.is_box]
         for z in zones:
             n0, n1, e0, e1 = z.north_min_m, z.north_max_m, z.east_min_m, z.east_max_m
             if n0 is not None and n1 is not None and e0 is not None and e1 is not None:  # z.is_box
-                _block_box(grid, blocked, n0, n1, e0, e1)
+                block_box(grid, blocked, n0, n1, e0, e1)
         if circles:
             fake = [Disc(z.north_m, z.east_m, z.radius_m, 0.0, (-1, i)) for i, z in enumerate(circles)]
             centers, radii = _disc_cells(grid, fake)
@@ -328,7 +368,7 @@ def _disc_cells(grid: GridSpec, discs: Sequence[Disc]) -> tuple[np.ndarray, np.n
 
 
 def _grown(discs: tuple[Disc, ...], margin_m: float) -> tuple[Disc, ...]:
-    return tuple(Disc(d.north_m, d.east_m, d.radius_m + margin_m, d.time_s, d.key) for d in discs) if margin_m > 0 else discs
+    return tuple(replace(d, radius_m=d.radius_m + margin_m) for d in discs) if margin_m > 0 else discs
 
 
 def _discs_at(grid: GridSpec, discs: Sequence[Disc], vehicle: tuple[float, float, float]) -> set[tuple[int, int]]:
@@ -352,36 +392,6 @@ def _route(blocked: np.ndarray, cost: np.ndarray | None, escape_cost: np.ndarray
             raise                      # a free drone with no route holds (companion.core.safety)
     # An animal is at the drone and the goal is cut off: get out all the same, and wait there.
     return escape(blocked, start, mode=mode, cost=escape_cost), True
-
-
-def _cell_range(origin: float, cell: float, count: int, lo: float, hi: float) -> tuple[int, int]:
-    """Index range [a, b) of cells that intersect [lo, hi]."""
-    a = max(0, math.floor((lo - origin) / cell))
-    b = min(count, math.ceil((hi - origin) / cell))
-    return a, b
-
-
-def _block_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float, e0: float, e1: float) -> None:
-    r0, r1 = _cell_range(grid.origin_north_m, grid.cell_m, grid.rows, n0, n1)
-    c0, c1 = _cell_range(grid.origin_east_m, grid.cell_m, grid.cols, e0, e1)
-    if r0 < r1 and c0 < c1:
-        blocked[r0:r1, c0:c1] = True
-
-
-def _block_outside_box(grid: GridSpec, blocked: np.ndarray, n0: float, n1: float, e0: float, e1: float) -> None:
-    """Block every cell not wholly inside the box."""
-    cell = grid.cell_m
-    first_r = max(0, math.ceil((n0 - grid.origin_north_m) / cell - 1e-9))
-    end_r = min(grid.rows, math.floor((n1 - grid.origin_north_m) / cell + 1e-9))
-    first_c = max(0, math.ceil((e0 - grid.origin_east_m) / cell - 1e-9))
-    end_c = min(grid.cols, math.floor((e1 - grid.origin_east_m) / cell + 1e-9))
-    if not (first_r < end_r and first_c < end_c):
-        blocked[:] = True
-        return
-    blocked[:first_r] = True
-    blocked[end_r:] = True
-    blocked[:, :first_c] = True
-    blocked[:, end_c:] = True
 
 
 def _polyline_length(points: np.ndarray) -> float:

@@ -132,6 +132,11 @@ class SweepParams:
         """The hard radius the planner keeps from the animal's position at t."""
         return zone.keepout_m + self.sigma_scale * zone.sigma_at(t) + self.stopping_m + self.margin_m
 
+    def ring_m(self, zone: AnimalZone, t: float) -> float:
+        """The caution ring guidance slows in about the animal's position at t
+        (companion.core.guidance: caution + margin + sigma_scale × sigma)."""
+        return zone.caution_m + self.margin_m + self.sigma_scale * zone.sigma_at(t)
+
 
 @dataclass(frozen=True)
 class Disc:
@@ -140,6 +145,8 @@ class Disc:
     radius_m: float
     time_s: float
     key: tuple[int, int]
+    until_s: float = math.inf        # the animal has left the disc by then (inf: it may stay; core.passing)
+    ring_m: float = 0.0              # its caution ring as guidance flies it (core.ring_cost); 0: none
 
 
 def horizontal_keepout_m(species: Species, height_above_m: float, override_m: float | None = None) -> float:
@@ -264,7 +271,8 @@ def _zone_discs(zone: AnimalZone, p: SweepParams, now: float,
         # animal's jitter is no roaming: its one disc already covers it).
         roam = zone.roam
         reach = roam.reach_m(_near_s(zone, p), speed)
-        swept.append(Disc(roam.north_m, roam.east_m, reach + p.radius_m(zone, now), now, zone.key))
+        swept.append(Disc(roam.north_m, roam.east_m, reach + p.radius_m(zone, now), now, zone.key,
+                          ring_m=reach + p.ring_m(zone, now)))
     return swept
 
 
@@ -279,7 +287,7 @@ def _swept_discs(zone: AnimalZone, p: SweepParams, now: float,
     intervals = min(MAX_SWEEP_INTERVALS, math.ceil(length / spacing_max - 1e-9)) if length > 0 else 0
     if intervals == 0:
         n, e = zone.position_at(now)
-        return [Disc(n, e, p.radius_m(zone, sigma_end), now, zone.key)]
+        return [Disc(n, e, p.radius_m(zone, sigma_end), now, zone.key, ring_m=p.ring_m(zone, now))]
     dt = horizon / intervals
     spacing = length / intervals
     out = []
@@ -288,12 +296,13 @@ def _swept_discs(zone: AnimalZone, p: SweepParams, now: float,
         # Covers the animal's times [t - dt/2, t + dt/2] (all of the end for the last).
         radius = p.radius_m(zone, min(end if k == intervals else t + dt / 2, sigma_end))
         radius = math.sqrt(radius * radius + spacing * spacing / 4)   # cover the capsule between samples
+        ring = math.hypot(p.ring_m(zone, min(t, sigma_end)), spacing / 2)
         n, e = zone.position_at(t)
         if k > 0 and vehicle_ne is not None:
             gap = math.hypot(n - vehicle_ne[0], e - vehicle_ne[1]) - radius
             if _earliest_arrival_s(gap, radius, zone, p.drone_speed_m_s) > t + dt / 2 - now:
                 continue
-        out.append(Disc(n, e, radius, t, zone.key))
+        out.append(Disc(n, e, radius, t, zone.key, math.inf if k == intervals else t + dt / 2, ring))
     return out
 
 

@@ -12,10 +12,11 @@ crossing explicitly — hugging a standing herd's keep-out at 1.4 m/s for
 300 m loses to going round its ring at cruise. Every cost is >= 0, so the
 octile heuristic stays admissible and the search optimal in time.
 
-Each swept keep-out disc (companion.core.prediction) carries its ring: the
-disc's radius with the keep-out replaced by the caution radius (the sigmas,
-stopping distance and margin stay), which covers guidance's own ring
-(caution + margin + sigmas). Overlapping rings take the slowest speed.
+Each swept keep-out disc (companion.core.prediction) carries its ring as
+guidance slows in it (caution + margin + sigma_scale × sigma, grown to cover
+the capsule between samples like the disc): not the keep-out's stopping
+distance, which would price cruise-speed cells as slow ones and make routes
+round rings wider than they need be. Overlapping rings take the slowest speed.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
             continue
         speed = z.max_approach_speed_m_s * speed_fraction
         if 0 < speed < cruise_speed_m_s:
-            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m))
+            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.ring_m))
     if not rings:
         return None
     table = np.array(rings, dtype=float)

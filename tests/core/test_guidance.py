@@ -10,7 +10,7 @@ import pytest
 
 from companion.core.config import GeofenceConfig, GuidanceConfig
 from companion.core.grid import GridSpec
-from companion.core.guidance import Guidance, VehicleState
+from companion.core.guidance import POSITION_GAIN_PER_S, Guidance, VehicleState
 from companion.core.planner import Plan
 from companion.core.prediction import animal_zones
 from companion.core.species import Species, SpeciesTable
@@ -106,6 +106,24 @@ def test_when_the_goal_is_in_a_zone_guidance_waits_at_the_safe_point():
 
 
 class TestCautionRing:
+    def test_inside_a_ring_the_safe_point_is_approached_no_faster_than_the_rings_cap(self):
+        # Given a drone hovering in an elk's caution ring 1.9 m short of the safe point it waits at
+        # (within the acceptance radius: the plan is at its end, nothing more to fly)
+        path = plan([(0, 0, ALT), (0, 61.9, ALT)], [elk(30, 60)], substituted=True)
+
+        # When guidance holds it there
+        out = guidance().follow(path, at(0, 60.0), 0.0)
+
+        # Then the position setpoint lies no farther off than the autopilot's position gain
+        # turns into the ring's speed cap (the autopilot flies gain x error on top of the feed-forward)
+        cap = ELK.max_approach_speed_m_s * CFG.approach_speed_fraction
+        assert out.waiting and speed3(out.setpoint) == 0.0
+        offset = math.hypot(out.setpoint.north_m - 0.0, out.setpoint.east_m - 60.0)
+        assert 0.0 < offset <= cap / POSITION_GAIN_PER_S + 1e-9
+        # And outside every ring the same wait points at the safe point itself
+        far = guidance().follow(plan([(0, 0, ALT), (0, 61.9, ALT)], substituted=True), at(0, 60.0), 0.0)
+        assert far.setpoint.east_m == pytest.approx(61.9)
+
     def test_speed_inside_a_caution_ring_is_capped_below_the_species_max_approach_speed(self):
         # Given a path that passes 30 m from an elk, whose caution ring is 40 m
         path = plan([(0, 0, ALT), (0, 200, ALT)], [elk(30, 100)])

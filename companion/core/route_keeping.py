@@ -1,0 +1,102 @@
+"""Commitment: a replan keeps the route being flown while it stays free and about as quick.
+
+    kept = remaining_route(previous_waypoints_ne, vehicle_ne)         # None: off it, or nothing left
+    if kept is not None and route_is_free(grid, blocked, kept) and \
+            worth_keeping(route_time_m(grid, cost, kept), route_time_m(grid, cost, new_route)):
+        fly kept
+
+Two ways round a herd often cost within a few per cent of each other, and
+which one is cheaper flips with every track update while the herd walks: a
+drone that takes each replan's best route turns back and forth between them
+(a 10 m/s survey circled for 270 s that way). So the route in hand is kept
+while every leg of it from the vehicle on is a free line on the new grid
+(the same test smoothing gives every leg it makes, companion.core.smoothing)
+and it costs at most KEEP_FRACTION more than the new best plus KEEP_M: a
+route that gets blocked, or that a change made clearly worse, is given up at
+once. Costs are the search's (length × (1 + cost layer), metres at cruise,
+so the caution rings' slow flight counts), sampled every quarter cell along
+both routes alike.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from companion.core import smoothing
+from companion.core.grid import GridSpec
+from companion.core.polyline import project
+
+KEEP_FRACTION = 0.1
+KEEP_M = 20.0
+OFF_ROUTE_M = 10.0        # farther from the route than this (tracking, a gust): plan afresh
+
+
+def remaining_route(route_ne: np.ndarray, vehicle_ne: tuple[float, float]) -> np.ndarray | None:
+    """The vehicle, then the route's corners still ahead of its projection
+    onto the route (K×2 north, east); None when it is off the route or at its end."""
+    pts = np.asarray(route_ne, dtype=float)
+    if len(pts) < 2:
+        return None
+    here = np.array(vehicle_ne, dtype=float)
+    cum = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))))
+    s0 = project(pts, cum, here)
+    ahead = pts[cum > s0 + 1e-6]
+    if len(ahead) == 0:
+        return None
+    k = int(np.searchsorted(cum, s0, side="right")) - 1
+    k = min(max(k, 0), len(pts) - 2)
+    seg = pts[k + 1] - pts[k]
+    length = float(np.hypot(*seg))
+    on_route = pts[k] + seg * ((s0 - cum[k]) / length if length > 0 else 0.0)
+    if float(np.hypot(*(on_route - here))) > OFF_ROUTE_M:
+        return None
+    return np.vstack((here, ahead))
+
+
+def route_is_free(grid: GridSpec, blocked: np.ndarray, route_ne: np.ndarray) -> bool:
+    """Every leg a free line between the cells of its ends, all on the grid."""
+    cells = []
+    for n, e in np.asarray(route_ne, dtype=float).tolist():
+        if not grid.contains_point(n, e):
+            return False
+        cells.append(grid.world_to_cell(n, e))
+    return all(smoothing.line_is_free(blocked, a, b) for a, b in zip(cells[:-1], cells[1:]))
+
+
+def route_time_m(grid: GridSpec, cost: np.ndarray | None, route_ne: np.ndarray) -> float:
+    """The route's cost under the search's model: length × (1 + cost) of the
+    cell under each quarter-cell step (module docstring)."""
+    pts = np.asarray(route_ne, dtype=float)
+    total = 0.0
+    for a, b in zip(pts[:-1], pts[1:]):
+        length = float(math.hypot(*(b - a)))
+        if length <= 0.0:
+            continue
+        if cost is None:
+            total += length
+            continue
+        steps = max(1, math.ceil(4.0 * length / grid.cell_m))
+        mid = a + np.outer((np.arange(steps) + 0.5) / steps, b - a)
+        rows = np.clip(np.floor((mid[:, 0] - grid.origin_north_m) / grid.cell_m).astype(np.int64), 0, grid.rows - 1)
+        cols = np.clip(np.floor((mid[:, 1] - grid.origin_east_m) / grid.cell_m).astype(np.int64), 0, grid.cols - 1)
+        total += length / steps * float((1.0 + cost[rows, cols].astype(float)).sum())
+    return total
+
+
+def worth_keeping(kept_m: float, new_m: float) -> bool:
+    """Is the route in hand within the hysteresis of the new best?"""
+    return kept_m <= new_m * (1.0 + KEEP_FRACTION) + KEEP_M
+
+
+def kept_route(previous_ne: np.ndarray, vehicle_ne: tuple[float, float], grid: GridSpec, blocked: np.ndarray,
+               cost: np.ndarray | None, new_ne: np.ndarray, passes: Callable[[np.ndarray], bool]) -> np.ndarray | None:
+    """The rest of the previous route (vehicle first) if it is still worth
+    flying instead of `new_ne` (module docstring); `passes`: the planner's
+    other checks of a route (companion.core.passing). None: take the new one."""
+    kept = remaining_route(previous_ne, vehicle_ne)
+    if kept is None or not route_is_free(grid, blocked, kept) or not passes(kept):
+        return None
+    return kept if worth_keeping(route_time_m(grid, cost, kept), route_time_m(grid, cost, new_ne)) else None
