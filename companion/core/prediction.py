@@ -133,9 +133,10 @@ class SweepParams:
         return zone.keepout_m + self.sigma_scale * zone.sigma_at(t) + self.stopping_m + self.margin_m
 
     def ring_m(self, zone: AnimalZone, t: float) -> float:
-        """The caution ring guidance slows in about the animal's position at t
-        (companion.core.guidance: caution + margin + sigma_scale × sigma)."""
-        return zone.caution_m + self.margin_m + self.sigma_scale * zone.sigma_at(t)
+        """Where guidance flies slow about the animal's position at t: its ring
+        (caution + margin + sigma_scale × sigma) and the band before it where it
+        brakes from cruise (about the stopping distance)."""
+        return zone.caution_m + self.margin_m + self.sigma_scale * zone.sigma_at(t) + self.stopping_m
 
 
 @dataclass(frozen=True)

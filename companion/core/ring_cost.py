@@ -13,10 +13,13 @@ crossing explicitly — hugging a standing herd's keep-out at 1.4 m/s for
 octile heuristic stays admissible and the search optimal in time.
 
 Each swept keep-out disc (companion.core.prediction) carries its ring as
-guidance slows in it (caution + margin + sigma_scale × sigma, grown to cover
-the capsule between samples like the disc): not the keep-out's stopping
-distance, which would price cruise-speed cells as slow ones and make routes
-round rings wider than they need be. Overlapping rings take the slowest speed.
+guidance slows in it: caution + margin + sigma_scale × sigma at the disc's
+time (not grown to the end of the horizon like the keep-out: the track is
+fresh when the drone gets there), plus the band before it where guidance
+brakes from cruise (the stopping distance: a 10 m/s survey brakes over 33 m,
+and a route priced without that band hugged rings it had to slow for),
+grown to cover the capsule between samples like the disc. Overlapping rings
+take the slowest speed.
 """
 
 from __future__ import annotations

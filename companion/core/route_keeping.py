@@ -29,8 +29,8 @@ from companion.core import smoothing
 from companion.core.grid import GridSpec
 from companion.core.polyline import project
 
-KEEP_FRACTION = 0.1
-KEEP_M = 20.0
+KEEP_FRACTION = 0.03
+KEEP_M = 10.0
 OFF_ROUTE_M = 10.0        # farther from the route than this (tracking, a gust): plan afresh
 
 

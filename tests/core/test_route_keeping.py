@@ -45,7 +45,7 @@ def test_a_routes_time_counts_the_cost_layer_under_it():
     assert route_time_m(grid, cost, ROUTE) == pytest.approx(125.0, abs=0.3)
 
 
-def test_the_hysteresis_keeps_a_route_up_to_a_tenth_and_twenty_metres_slower():
+def test_the_hysteresis_keeps_a_route_up_to_3_percent_and_10_metres_slower():
     assert worth_keeping(100.0 * (1 + KEEP_FRACTION) + KEEP_M, 100.0)
     assert not worth_keeping(100.0 * (1 + KEEP_FRACTION) + KEEP_M + 0.1, 100.0)
 
