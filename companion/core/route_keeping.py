@@ -8,8 +8,8 @@
 Two ways round a herd often cost within a few per cent of each other, and
 which one is cheaper flips with every track update while the herd walks: a
 drone that takes each replan's best route turns back and forth between them
-(crossing_herds seed 25 took 615 s with 11 decision changes, 375 s with 3
-when the route was kept; mixed_groups seed 22: 1155 s, 919 s kept). So the route in hand is kept
+(crossing_herds seed 25: 603 s and 11 decision changes, 400 s and 3 with
+the route kept; mixed_groups seed 22: 1114 s, 950 s). So the route in hand is kept
 while every leg of it from the vehicle on is a free line on the new grid
 (the same test smoothing gives every leg it makes, companion.core.smoothing)
 and it costs at most KEEP_FRACTION more than the new best plus KEEP_M: a
