@@ -61,7 +61,10 @@ planner:
   max_decel_m_s2: 2.0           # stopping distance v^2 / (2 a) at cruise speed is added to every keep-out
   group_link_m: 30.0            # animals this close (transitively) are one group: most sensitive member rules
   ring_speed_cost: true         # caution rings cost their slow flight (approach speed): the search minimises time
-  pass_behind: true             # a walker's swept discs block only a route that gets there before it has left them
+  pass_behind: false            # true: a walker's swept discs block only a route that gets there before it has left
+                                # them (off as shipped: with keep_route it stalled enclosed_goal seeds 1-6; README)
+  keep_route: false             # true: a replan keeps the route being flown while it stays free and within 3 % + 10 m
+                                # of the new best (off as shipped: it cost 1-3.5 % on flights that never dithered)
   cost_band: false              # Nav2-style soft cost beyond the hard radius (extra clearance when cheap)
   cost_band_m: 30.0
   cost_band_weight: 2.0

@@ -138,11 +138,10 @@ class StaticZone:
 class PlannerConfig:
     """The planning grid and the keep-out model (see companion.core.planner).
 
-    The grid is a window around the vehicle and the goal, padded by
-    `window_margin_m`, clipped to the geofence and at most
-    `max_window_cells` on a side (a farther goal is approached through the
-    window's edge). Each animal blocks a disc of its species' keep-out at the
-    flight height + `sigma_scale` × its position sigma + the stopping
+    The grid: a window round vehicle and goal, padded by `window_margin_m`,
+    clipped to the geofence and at most `max_window_cells` on a side (a farther goal: through the window's edge).
+    Each animal blocks a disc of its species' keep-out at the flight height
+    + `sigma_scale` × its position sigma + the stopping
     distance at cruise speed (v² / (2 × `max_decel_m_s2`)) + `margin_m`,
     swept along its predicted track over `horizon_s` (a walking animal: as
     long as the drone needs to cross its caution ring, up to `max_horizon_s`). `classic: true` is the
@@ -162,7 +161,8 @@ class PlannerConfig:
     max_decel_m_s2: float = 2.0
     group_link_m: float = 30.0
     ring_speed_cost: bool = True      # caution rings cost their slow flight: the search minimises time
-    pass_behind: bool = True          # a walker's discs block only a route there before it has left (core.passing)
+    pass_behind: bool = False         # a walker's discs block only a route there before it left (core.passing; off: judged)
+    keep_route: bool = False          # a replan keeps the route flown while free and ~as quick (core.route_keeping; off)
     cost_band: bool = False
     cost_band_m: float = 30.0
     cost_band_weight: float = 2.0

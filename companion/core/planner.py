@@ -216,7 +216,7 @@ class Planner:
         coming = start_escaped and any(approaching(z, vehicle[0], vehicle[1], now, self.sweep_params)
                                        for z in zones if z.key in inside)
         ne = self._route_ne(grid, vehicle, goal, found)
-        if keep is not None and keep.reaches_goal and keep.requested_goal_ned == goal and not (
+        if cfg.keep_route and keep is not None and keep.reaches_goal and keep.requested_goal_ned == goal and not (
                 start_escaped or blocked[found.start] or path.goal_substituted or found.clipped):
             chosen = {id(d) for d in discs}
             unblocked = [d for d in every if id(d) not in chosen]

@@ -132,12 +132,6 @@ class SweepParams:
         """The hard radius the planner keeps from the animal's position at t."""
         return zone.keepout_m + self.sigma_scale * zone.sigma_at(t) + self.stopping_m + self.margin_m
 
-    def ring_m(self, zone: AnimalZone, t: float) -> float:
-        """Where guidance flies slow about the animal's position at t: its ring
-        (caution + margin + sigma_scale × sigma) and the band before it where it
-        brakes from cruise (about the stopping distance)."""
-        return zone.caution_m + self.margin_m + self.sigma_scale * zone.sigma_at(t) + self.stopping_m
-
 
 @dataclass(frozen=True)
 class Disc:
@@ -147,7 +141,6 @@ class Disc:
     time_s: float
     key: tuple[int, int]
     until_s: float = math.inf        # the animal has left the disc by then (inf: it may stay; core.passing)
-    ring_m: float = 0.0              # its caution ring as guidance flies it (core.ring_cost); 0: none
 
 
 def horizontal_keepout_m(species: Species, height_above_m: float, override_m: float | None = None) -> float:
@@ -272,8 +265,7 @@ def _zone_discs(zone: AnimalZone, p: SweepParams, now: float,
         # animal's jitter is no roaming: its one disc already covers it).
         roam = zone.roam
         reach = roam.reach_m(_near_s(zone, p), speed)
-        swept.append(Disc(roam.north_m, roam.east_m, reach + p.radius_m(zone, now), now, zone.key,
-                          ring_m=reach + p.ring_m(zone, now)))
+        swept.append(Disc(roam.north_m, roam.east_m, reach + p.radius_m(zone, now), now, zone.key))
     return swept
 
 
@@ -288,7 +280,7 @@ def _swept_discs(zone: AnimalZone, p: SweepParams, now: float,
     intervals = min(MAX_SWEEP_INTERVALS, math.ceil(length / spacing_max - 1e-9)) if length > 0 else 0
     if intervals == 0:
         n, e = zone.position_at(now)
-        return [Disc(n, e, p.radius_m(zone, sigma_end), now, zone.key, ring_m=p.ring_m(zone, now))]
+        return [Disc(n, e, p.radius_m(zone, sigma_end), now, zone.key)]
     dt = horizon / intervals
     spacing = length / intervals
     out = []
@@ -297,13 +289,12 @@ def _swept_discs(zone: AnimalZone, p: SweepParams, now: float,
         # Covers the animal's times [t - dt/2, t + dt/2] (all of the end for the last).
         radius = p.radius_m(zone, min(end if k == intervals else t + dt / 2, sigma_end))
         radius = math.sqrt(radius * radius + spacing * spacing / 4)   # cover the capsule between samples
-        ring = math.hypot(p.ring_m(zone, min(t, sigma_end)), spacing / 2)
         n, e = zone.position_at(t)
         if k > 0 and vehicle_ne is not None:
             gap = math.hypot(n - vehicle_ne[0], e - vehicle_ne[1]) - radius
             if _earliest_arrival_s(gap, radius, zone, p.drone_speed_m_s) > t + dt / 2 - now:
                 continue
-        out.append(Disc(n, e, radius, t, zone.key, math.inf if k == intervals else t + dt / 2, ring))
+        out.append(Disc(n, e, radius, t, zone.key, math.inf if k == intervals else t + dt / 2))
     return out
 
 

@@ -12,14 +12,10 @@ crossing explicitly — hugging a standing herd's keep-out at 1.4 m/s for
 300 m loses to going round its ring at cruise. Every cost is >= 0, so the
 octile heuristic stays admissible and the search optimal in time.
 
-Each swept keep-out disc (companion.core.prediction) carries its ring as
-guidance slows in it: caution + margin + sigma_scale × sigma at the disc's
-time (not grown to the end of the horizon like the keep-out: the track is
-fresh when the drone gets there), plus the band before it where guidance
-brakes from cruise (the stopping distance: a 10 m/s survey brakes over 33 m,
-and a route priced without that band hugged rings it had to slow for),
-grown to cover the capsule between samples like the disc. Overlapping rings
-take the slowest speed.
+Each swept keep-out disc (companion.core.prediction) carries its ring: the
+disc's radius with the keep-out replaced by the caution radius (the sigmas,
+stopping distance and margin stay), which covers guidance's own ring
+(caution + margin + sigmas). Overlapping rings take the slowest speed.
 """
 
 from __future__ import annotations
@@ -44,7 +40,7 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
             continue
         speed = z.max_approach_speed_m_s * speed_fraction
         if 0 < speed < cruise_speed_m_s:
-            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.ring_m))
+            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m))
     if not rings:
         return None
     table = np.array(rings, dtype=float)

@@ -99,9 +99,9 @@ def test_a_walker_that_crosses_the_line_long_before_the_drone_gets_there_is_pass
     #      S . . . . . . . . . . . . . . ^ . . . . . . . G      north 0
     #                                    |  (walking north at 1 m/s, 2 m south of the line)
     walker = walker_across(30.0)
-    wide = replace(EXACT, window_margin_m=30.0, horizon_s=5.0)
+    wide = replace(EXACT, window_margin_m=30.0, horizon_s=5.0, pass_behind=True)
 
-    # When the line is planned with passing behind, and with the whole sweep blocking
+    # When the line is planned with passing behind, and with the whole sweep blocking (as shipped)
     behind = planner(wide).plan((0, 0, ALT), (0, 45, ALT), [walker], now=0.0)
     round_it = planner(replace(wide, pass_behind=False)).plan((0, 0, ALT), (0, 45, ALT), [walker], now=0.0)
 
@@ -116,7 +116,7 @@ def test_a_walker_that_crosses_the_line_long_before_the_drone_gets_there_is_pass
 def test_a_walker_the_drone_would_meet_on_the_line_is_not_passed_in_front_of():
     # Given the same vole crossing only 12 m ahead: the drone at 1 m/s would be at its track while it is there
     walker = walker_across(12.0)
-    wide = replace(EXACT, window_margin_m=30.0, horizon_s=5.0)
+    wide = replace(EXACT, window_margin_m=30.0, horizon_s=5.0, pass_behind=True)
 
     # When the line is planned with passing behind
     plan = planner(wide).plan((0, 0, ALT), (0, 45, ALT), [walker], now=0.0)

@@ -10,8 +10,15 @@ import pytest
 
 from companion.core.config import StaticZone
 from companion.core.grid import GridSpec
-from companion.core.route_keeping import (KEEP_FRACTION, KEEP_M, OFF_ROUTE_M, remaining_route, route_is_free,
-                                          route_time_m, worth_keeping)
+from companion.core.route_keeping import (
+    KEEP_FRACTION,
+    KEEP_M,
+    OFF_ROUTE_M,
+    remaining_route,
+    route_is_free,
+    route_time_m,
+    worth_keeping,
+)
 from tests.core.test_planner import ALT, EXACT, planner
 
 ROUTE = np.array([[0.0, 0.0], [0.0, 50.0], [50.0, 50.0]])
@@ -51,7 +58,7 @@ def test_the_hysteresis_keeps_a_route_up_to_3_percent_and_10_metres_slower():
 
 
 ROCK = StaticZone(name="rock", north_m=0.0, east_m=200.0, radius_m=40.0)
-WIDE = replace(EXACT, cell_m=2.0, window_margin_m=80.0, max_window_cells=400)
+WIDE = replace(EXACT, cell_m=2.0, window_margin_m=80.0, max_window_cells=400, keep_route=True)
 GOAL = (0.0, 400.0, ALT)
 
 
@@ -73,10 +80,13 @@ def test_a_replan_keeps_the_way_round_it_is_flying_when_the_other_way_became_a_l
     # When it replans with the plan it is flying
     kept = p.plan(drifted, GOAL, static_zones=(ROCK,), keep=first)
 
-    # Then it keeps going round the way it was, from where it is, to the goal itself
+    # Then it keeps going round the way it was, from where it is, to the goal itself (and without
+    # planner.keep_route, off as shipped, it takes the new best)
     assert side(kept) == side(first)
     assert kept.waypoints_ned[0, :2].tolist() == list(drifted[:2]) and kept.waypoints_ned[-1].tolist() == list(GOAL)
     assert kept.length_m <= fresh.length_m * (1 + KEEP_FRACTION) + KEEP_M
+    off = planner(replace(WIDE, keep_route=False), fence=None)
+    assert side(off.plan(drifted, GOAL, static_zones=(ROCK,), keep=off.plan((0.0, 0.0, ALT), GOAL, static_zones=(ROCK,)))) == side(fresh)
 
 
 def test_a_kept_route_is_given_up_once_it_is_blocked():
