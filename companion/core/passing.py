@@ -24,6 +24,7 @@ route reached too soon and searches again; after MAX_ROUNDS every disc
 blocks (the plain sweep). So no route crosses a disc before the animal has
 left it, whichever round found it; replanning at replan_hz keeps the
 predictions fresh, and guidance still brakes for every zone as it is now.
+Off as shipped (planner.pass_behind): README, "Passing behind walkers".
 """
 
 from __future__ import annotations

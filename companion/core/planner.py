@@ -50,9 +50,9 @@ one that keeps its distance.
 cell it stands in now, nothing is predicted or inflated; `paper_n: n` is the
 paper's improved A*, the cross of n cells about that cell (companion.core.own_cells).
 
-A walker's discs block only a route that gets there before it has left them
-(`pass_behind`, companion.core.passing: a few searches, each blocking what the
-last route reached too soon); standing animals' discs always block.
+With `pass_behind` (off as shipped) a walker's discs block only a route that
+gets there before it has left them (companion.core.passing); with `keep_route`
+(off) a replan keeps the route flown while it stays free (core.route_keeping).
 
 Search
 ------

@@ -16,7 +16,7 @@ and it costs at most KEEP_FRACTION more than the new best plus KEEP_M: a
 route that gets blocked, or that a change made clearly worse, is given up at
 once. Costs are the search's (length × (1 + cost layer), metres at cruise,
 so the caution rings' slow flight counts), sampled every quarter cell along
-both routes alike.
+both routes alike. Off as shipped (planner.keep_route): README, "Passing behind".
 """
 
 from __future__ import annotations
