@@ -258,8 +258,8 @@ class Planner:
         def search(chosen: tuple[Disc, ...]) -> _Searched:
             return self._search(grid, vehicle, goal, statics, zones, chosen, margin, now, (discs, rings))
 
-        always, passable = split(discs)
-        if not (self.config.pass_behind and passable):
+        always, passable = split(discs) if self.config.pass_behind else (discs, ())
+        if not passable:
             return search(discs), discs
         return route_behind(search, lambda found: self._route_ne(grid, vehicle, goal, found), always, passable,
                             now=now, cruise_speed_m_s=self.cruise_speed_m_s,

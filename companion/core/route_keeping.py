@@ -28,7 +28,7 @@ import numpy as np
 
 from companion.core import smoothing
 from companion.core.grid import GridSpec
-from companion.core.polyline import project
+from companion.core.polyline import point_at, project
 
 KEEP_FRACTION = 0.03
 KEEP_M = 10.0
@@ -47,12 +47,7 @@ def remaining_route(route_ne: np.ndarray, vehicle_ne: tuple[float, float]) -> np
     ahead = pts[cum > s0 + 1e-6]
     if len(ahead) == 0:
         return None
-    k = int(np.searchsorted(cum, s0, side="right")) - 1
-    k = min(max(k, 0), len(pts) - 2)
-    seg = pts[k + 1] - pts[k]
-    length = float(np.hypot(*seg))
-    on_route = pts[k] + seg * ((s0 - cum[k]) / length if length > 0 else 0.0)
-    if float(np.hypot(*(on_route - here))) > OFF_ROUTE_M:
+    if float(np.hypot(*(point_at(pts, cum, s0) - here))) > OFF_ROUTE_M:
         return None
     return np.vstack((here, ahead))
 
