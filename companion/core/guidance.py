@@ -22,7 +22,8 @@ Following a path
   path's end (v = sqrt(2 a d)); inside or approaching any animal's caution
   ring, approach_speed_fraction × its (group's) max approach speed (the
   fraction leaves room for tracking error and gusts), with a braking curve
-  so the vehicle is already that slow where it enters the ring — a cap on
+  so the vehicle is already that slow where the path enters the ring
+  (companion.core.zone_limits: a route round the ring is flown at cruise) — a cap on
   the 3-D speed, climbs included, that stays in force for ring_memory_s
   after the vehicle was last inside a ring (a track dropped for a moment
   must not let it speed up beside the animal); and a closing-speed limit
@@ -74,6 +75,7 @@ from companion.core.polyline import point_at, project
 from companion.core.prediction import AnimalZone
 from companion.core.setpoint_clamp import clamp_setpoint
 from companion.core.state import NedState
+from companion.core.zone_limits import ZoneLimits, zone_limits
 
 if TYPE_CHECKING:   # the planner is guidance's input, not a dependency
     from companion.core.planner import Plan
@@ -179,8 +181,9 @@ class Guidance:
         norm = float(np.hypot(*direction))
         direction = direction / norm if norm > 1e-9 else np.zeros(2)
 
-        near = _zone_limits(zones, vehicle, direction, now, speed, why, cfg,
-                            self.ring_buffer_m, self.sigma_scale, ring_caps)
+        ahead = np.vstack((point_at(pts, cum, s0), pts[cum > s0]))
+        near = zone_limits(zones, vehicle, direction, ahead, now, speed, why, cfg,
+                           ring_buffer_m=self.ring_buffer_m, sigma_scale=self.sigma_scale, ring_caps=ring_caps)
         speed, why, in_caution_ring, ring_cap = self._remember_ring(near, now, ring_caps)
         nearest = near.nearest_m
 
@@ -227,7 +230,7 @@ class Guidance:
             speed, why = brake, "path_end"
         return speed, why
 
-    def _remember_ring(self, near: _ZoneLimits, now: float, ring_caps: bool) -> tuple[float, str, bool, float]:
+    def _remember_ring(self, near: ZoneLimits, now: float, ring_caps: bool) -> tuple[float, str, bool, float]:
         """(speed, why, in_caution_ring, ring_cap) with the ring memory applied.
 
         A ring stays in force for ring_memory_s: a track the detector drops for a
@@ -331,52 +334,6 @@ class Guidance:
         if math.hypot(*velocity) >= _MIN_YAW_SPEED_M_S:
             return math.atan2(float(velocity[1]), float(velocity[0]))
         return vehicle.yaw_rad
-
-
-@dataclass(frozen=True)
-class _ZoneLimits:
-    """What the animals' zones allow this tick (before the ring memory)."""
-    speed_m_s: float
-    why: str
-    nearest_m: float              # horizontal, to the nearest predicted animal (inf: none)
-    in_caution_ring: bool
-    ring_cap_m_s: float           # a 3-D speed cap: the judge of protocol counts climbs too
-    inside_cap_m_s: float         # the approach speed of the rings the vehicle is in
-
-
-def _zone_limits(zones: Sequence[AnimalZone], vehicle: VehicleState, direction: np.ndarray, now: float,
-                 speed: float, why: str, cfg: GuidanceConfig, ring_buffer_m: float,
-                 sigma_scale: float, ring_caps: bool = True) -> _ZoneLimits:
-    """Cut `speed` for every zone: the braking curve to its caution ring's
-    approach speed (unless `ring_caps` is off), and the closing-speed limit
-    toward its keep-out along `direction` (a unit vector, or zero)."""
-    nearest = math.inf
-    in_caution_ring = False
-    ring_cap = math.inf
-    inside_cap = math.inf
-    for z in zones:
-        an, ae = z.position_at(now)
-        to_animal = np.array([an - vehicle.north_m, ae - vehicle.east_m])
-        d = float(np.hypot(*to_animal))
-        nearest = min(nearest, d)
-        ring = z.caution_m + ring_buffer_m + sigma_scale * z.sigma_at(now)
-        in_caution_ring |= d < ring
-        # Be at the approach speed by the time the ring is reached.
-        approach = z.max_approach_speed_m_s * cfg.approach_speed_fraction
-        if d < ring:
-            inside_cap = min(inside_cap, approach)
-        cap = math.sqrt(approach ** 2 + 2.0 * cfg.max_accel_m_s2 * max(d - ring, 0.0)) if ring_caps else math.inf
-        ring_cap = min(ring_cap, cap)
-        if cap < speed:
-            speed, why = cap, "caution_ring"
-        if z.blocks and d > 1e-9:
-            closing = float(direction @ to_animal) / d        # cos of the angle to the animal
-            if closing > 0:
-                room = max(d - z.keepout_m - sigma_scale * z.sigma_at(now), 0.0)
-                limit = math.sqrt(2.0 * cfg.max_accel_m_s2 * room) / closing
-                if limit < speed:
-                    speed, why = limit, "keep_out"
-    return _ZoneLimits(speed, why, nearest, in_caution_ring, ring_cap, inside_cap)
 
 
 def _near_vehicle(target: np.ndarray, here: np.ndarray, headroom_m_s: float, lead_m: float) -> np.ndarray:

@@ -35,6 +35,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from companion.core.polyline import first_entry_m
 from companion.core.prediction import Disc
 
 MAX_ROUNDS = 4
@@ -61,32 +62,6 @@ def reached_too_soon(route_ne: np.ndarray, discs: Sequence[Disc], *, now: float,
     arrival = now + entry / cruise_speed_m_s
     return tuple(d for d, t in zip(discs, arrival.tolist())
                  if t <= d.until_s + LATE_FRACTION * (d.until_s - now) + LATE_S)
-
-
-def first_entry_m(route_ne: np.ndarray, circles: np.ndarray) -> np.ndarray:
-    """Distance along the polyline to where it first comes within each
-    circle (N×3 north, east, radius); inf where it never does."""
-    pts = np.asarray(route_ne, dtype=float)
-    out = np.full(len(circles), np.inf)
-    centre, radius = circles[:, :2], circles[:, 2]
-    inside = np.hypot(*(centre - pts[0]).T) <= radius
-    out[inside] = 0.0
-    along = 0.0
-    for a, b in zip(pts[:-1], pts[1:]):
-        seg = b - a
-        length = float(math.hypot(*seg))
-        if length <= 0.0:
-            continue
-        u = seg / length
-        rel = centre - a
-        proj = rel @ u                              # along the segment to the closest point
-        perp2 = (rel * rel).sum(axis=1) - proj * proj
-        half = np.sqrt(np.maximum(radius * radius - perp2, 0.0))
-        enter = proj - half                          # where the segment's line enters the circle
-        hits = (perp2 <= radius * radius) & (enter <= length) & (proj + half >= 0.0) & np.isinf(out)
-        out[hits] = along + np.maximum(enter[hits], 0.0)
-        along += length
-    return out
 
 
 def route_behind(search: Callable[[tuple[Disc, ...]], Found], route_ne: Callable[[Found], np.ndarray],

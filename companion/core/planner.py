@@ -50,16 +50,12 @@ one that keeps its distance.
 cell it stands in now, nothing is predicted or inflated; `paper_n: n` is the
 paper's improved A*, the cross of n cells about that cell (companion.core.own_cells).
 
-With `pass_behind` (off as shipped) a walker's discs block only a route that
-gets there before it has left them (companion.core.passing); with `keep_route`
-(off) a replan keeps the route flown while it stays free (core.route_keeping).
+Off as shipped: `pass_behind` (a walker's discs block only a route there before
+it has left, core.passing), `keep_route` (keep a free route, core.route_keeping).
 
-Search
-------
-companion.core.search's A*, octile mode with its guided heuristic: optimal
-under the cost layer without flooding the keep-outs' pockets or the rings
-(tools/bench_replan.py: 45k cells expanded where plain octile expands 280k);
-among equally cheap paths it may pick another one than plain octile would.
+Search: companion.core.search's A*, octile mode with its guided heuristic
+(optimal under the cost layer; tools/bench_replan.py: 45k cells expanded
+where plain octile expands 280k; ties may go another way than plain octile).
 """
 
 from __future__ import annotations
@@ -86,6 +82,7 @@ from companion.core.search import Path, astar, escape
 from companion.core.species import SpeciesTable
 from companion.core.tracks import PredictedAnimal
 from companion.core.window import clip_goal, window
+from companion.core.zone_limits import ring_brake_gap_m
 
 log = logging.getLogger(__name__)
 
@@ -152,10 +149,12 @@ class Planner:
         self.ring_speed_fraction = ring_speed_fraction     # guidance flies rings at this x approach speed
         self.clock = clock
         self._last_route = LastRoute()
+        stopping_m = cruise_speed_m_s ** 2 / (2.0 * (decel_m_s2 or config.max_decel_m_s2))
         self.sweep_params = SweepParams(
-            horizon_s=config.horizon_s, sigma_scale=config.sigma_scale, margin_m=config.margin_m,
-            stopping_m=cruise_speed_m_s ** 2 / (2.0 * (decel_m_s2 or config.max_decel_m_s2)),
+            horizon_s=config.horizon_s, sigma_scale=config.sigma_scale, margin_m=config.margin_m, stopping_m=stopping_m,
             drone_speed_m_s=cruise_speed_m_s, max_horizon_s=config.max_horizon_s)
+        # A ring needs guidance's braking gap, not the keep-out's stopping distance (core.ring_cost).
+        self._ring_change_m = ring_brake_gap_m(cruise_speed_m_s, decel_m_s2 or config.max_decel_m_s2) - stopping_m
 
     @classmethod
     def from_config(cls, config: CompanionConfig, species: SpeciesTable,
@@ -298,9 +297,7 @@ class Planner:
         animal the drone is not escaping from counted on top (overlapping rings
         count once in the plan), so the way out does not lead toward another
         walker's path (research §6(b)3)."""
-        others = [d for d in discs if d.key not in inside]
-        rings = ring_time_cost(grid, others, zones, cruise_speed_m_s=self.cruise_speed_m_s,
-                               speed_fraction=self.ring_speed_fraction, pad_cells=GEOMETRY_PAD_CELLS)
+        rings = self._ring_layer(grid, [d for d in discs if d.key not in inside], zones)
         if rings is None:
             return cost
         return rings if cost is None else cost + rings
@@ -329,8 +326,11 @@ class Planner:
         """The caution rings' slow flight (companion.core.ring_cost), if the search counts it."""
         if not (self.config.ring_speed_cost and discs) or paper_radius_cells(self.config) is not None:
             return None
-        return ring_time_cost(grid, discs, zones, cruise_speed_m_s=self.cruise_speed_m_s,
-                              speed_fraction=self.ring_speed_fraction, pad_cells=GEOMETRY_PAD_CELLS)
+        return self._ring_layer(grid, discs, zones)
+
+    def _ring_layer(self, grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone]) -> np.ndarray | None:
+        return ring_time_cost(grid, discs, zones, cruise_speed_m_s=self.cruise_speed_m_s, pad_cells=GEOMETRY_PAD_CELLS,
+                              speed_fraction=self.ring_speed_fraction, radius_change_m=self._ring_change_m)
 
     def _static_blocked(self, grid: GridSpec, zones: Sequence[StaticZone]) -> np.ndarray:
         blocked = grid.empty()

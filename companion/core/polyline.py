@@ -1,4 +1,4 @@
-"""Arc-length geometry on a 2-D polyline (N×2 north, east metres): guidance's carrot."""
+"""Arc-length geometry on a 2-D polyline (N×2 north, east metres): guidance's carrot, where a route enters a circle."""
 
 from __future__ import annotations
 
@@ -48,3 +48,29 @@ def point_at(pts: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
         t = (s - cum[k]) / seg if seg > 0 else 0.0
         point = pts[k] + t * (pts[k + 1] - pts[k])
     return point
+
+
+def first_entry_m(route_ne: np.ndarray, circles: np.ndarray) -> np.ndarray:
+    """Distance along the polyline to where it first comes within each
+    circle (N×3 north, east, radius); inf where it never does."""
+    pts = np.asarray(route_ne, dtype=float)
+    out = np.full(len(circles), np.inf)
+    centre, radius = circles[:, :2], circles[:, 2]
+    inside = np.hypot(*(centre - pts[0]).T) <= radius
+    out[inside] = 0.0
+    along = 0.0
+    for a, b in zip(pts[:-1], pts[1:]):
+        seg = b - a
+        length = float(math.hypot(*seg))
+        if length <= 0.0:
+            continue
+        u = seg / length
+        rel = centre - a
+        proj = rel @ u                              # along the segment to the closest point
+        perp2 = (rel * rel).sum(axis=1) - proj * proj
+        half = np.sqrt(np.maximum(radius * radius - perp2, 0.0))
+        enter = proj - half                          # where the segment's line enters the circle
+        hits = (perp2 <= radius * radius) & (enter <= length) & (proj + half >= 0.0) & np.isinf(out)
+        out[hits] = along + np.maximum(enter[hits], 0.0)
+        along += length
+    return out

@@ -13,9 +13,13 @@ crossing explicitly — hugging a standing herd's keep-out at 1.4 m/s for
 octile heuristic stays admissible and the search optimal in time.
 
 Each swept keep-out disc (companion.core.prediction) carries its ring: the
-disc's radius with the keep-out replaced by the caution radius (the sigmas,
-stopping distance and margin stay), which covers guidance's own ring
-(caution + margin + sigmas). Overlapping rings take the slowest speed.
+disc's radius with the keep-out replaced by the caution radius (the sigmas and
+margin stay), which covers guidance's own ring (caution + margin +
+sigmas). The keep-out's stopping distance at cruise is swapped for the
+ring's braking gap (`radius_change_m`, the planner's): guidance brakes for
+where the path enters a ring, not for how near it passes
+(companion.core.zone_limits), so a route round a ring may pass just
+outside it at cruise. Overlapping rings take the slowest speed.
 """
 
 from __future__ import annotations
@@ -30,8 +34,10 @@ from companion.core.prediction import AnimalZone, Disc
 
 
 def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[AnimalZone], *,
-                   cruise_speed_m_s: float, speed_fraction: float, pad_cells: float) -> np.ndarray | None:
-    """The cost layer of the rings slower than cruise (None: no ring is)."""
+                   cruise_speed_m_s: float, speed_fraction: float, pad_cells: float,
+                   radius_change_m: float = 0.0) -> np.ndarray | None:
+    """The cost layer of the rings slower than cruise (None: no ring is);
+    `radius_change_m` is added to every ring's radius (module docstring)."""
     by_key = {z.key: z for z in zones}
     rings = []                                   # (extra cost, north, east, ring radius) per disc
     for d in discs:
@@ -40,7 +46,7 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
             continue
         speed = z.max_approach_speed_m_s * speed_fraction
         if 0 < speed < cruise_speed_m_s:
-            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m))
+            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m + radius_change_m))
     if not rings:
         return None
     table = np.array(rings, dtype=float)

@@ -21,6 +21,7 @@ companion.configfiles.reader's job).
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import re
@@ -51,7 +52,13 @@ def default_caution_radius_m(alert_radius_m: float, alert_distance_m: float = 0.
 
 def normalize_name(name: str) -> str:
     """'Eastern Curlew', 'eastern-curlew' and ' eastern_curlew ' are one name."""
-    return re.sub(r"[\s\-]+", "_", str(name).strip().lower())
+    return _normalized(str(name))
+
+
+@functools.lru_cache(maxsize=1024)
+def _normalized(name: str) -> str:
+    # Memoised: every track's class is looked up every tick (prediction, guard).
+    return re.sub(r"[\s\-]+", "_", name.strip().lower())
 
 
 def _check_length(name: str, value: float) -> None:

@@ -149,6 +149,32 @@ class TestCautionRing:
         far = guidance().follow(path, at(0, 20), 0.0)
         assert speed3(far.setpoint) <= math.sqrt(1.6 ** 2 + 2 * 1.5 * 40.0) + 1e-9
 
+    def test_a_path_round_the_ring_just_outside_it_is_flown_at_cruise(self):
+        # Given a path passing a standing elk 5 m outside its 40 m caution ring
+        path = plan([(0, 0, ALT), (0, 200, ALT)], [elk(45, 100)])
+
+        # When the vehicle flies past it, nearest to the ring and on the way there
+        passing = [guidance().follow(path, at(0, east), 0.0) for east in (80, 90, 100, 110)]
+
+        # Then nothing slows it: the path never enters the ring (a radial braking curve
+        # would cut it to sqrt(1.6^2 + 2 x 1.5 x 5) = 4.2 m/s beside the ring)
+        assert all(out.limited_by == "cruise" and speed3(out.setpoint) == pytest.approx(5.0) for out in passing)
+
+    def test_an_animal_walking_at_the_vehicle_slows_it_before_its_ring_can_close_on_it(self):
+        # Given the same pass 3 m outside the ring of an elk that stands, and of one walking at the path
+        standing = plan([(0, 0, ALT), (0, 200, ALT)], [elk(43, 100)])
+        walker = PredictedAnimal(0.0, 43.0, 100.0, 0.0, -2.0, 0.0, 0.0, key=(0, 1), species="elk",
+                                 confidence=1.0, sigma_m=0.0, sigma_growth_m_s=0.0, age_s=0.0)
+        walking = plan([(0, 0, ALT), (0, 200, ALT)], [walker])
+
+        # When the vehicle is abeam of each
+        calm, wary = guidance().follow(standing, at(0, 100), 0.0), guidance().follow(walking, at(0, 100), 0.0)
+
+        # Then beside the standing one it cruises; beside the walker it is no faster than the ring's
+        # speed plus what it can shed before a ring closing at 2 m/s covers the 3 m: 1.6 + 1.5 x 3 / 2
+        assert speed3(calm.setpoint) == pytest.approx(5.0)
+        assert wary.limited_by == "caution_ring" and speed3(wary.setpoint) <= 1.6 + 1.5 * 3.0 / 2.0 + 1e-9
+
     def test_never_descends_inside_a_caution_ring(self):
         # Given a plan that wants 10 m lower, and the vehicle inside the ring, far from the standoff rule's reach
         # (standoff 0 here), so only the ring can stop the descent

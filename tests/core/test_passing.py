@@ -9,7 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from companion.core.passing import LATE_FRACTION, LATE_S, first_entry_m, reached_too_soon, route_behind, split
+from companion.core.passing import LATE_FRACTION, LATE_S, reached_too_soon, route_behind, split
+from companion.core.polyline import first_entry_m
 from companion.core.prediction import Disc
 from tests.core.test_planner import ALT, EXACT, planner, vole
 

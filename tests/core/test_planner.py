@@ -210,6 +210,20 @@ def test_a_slow_caution_ring_is_flown_round_when_that_is_quicker_than_crawling_t
     assert timed.length_m > shortest.length_m
 
 
+def test_a_route_round_a_ring_passes_it_by_guidances_braking_gap_not_a_stopping_distance():
+    # Given a standing vole (caution ring 10 m) and a drone cruising at 4 m/s that brakes at 1 m/s^2:
+    # 8 m to stop from cruise, kept off the keep-out; guidance brakes only where a path enters a
+    # ring, so a ring needs the 4 m an animal closing at 1 m/s walks while the drone stops
+    still = vole(0.5, 30.5)
+    p = planner(replace(EXACT, window_margin_m=40.0, max_decel_m_s2=1.0), speed_m_s=4.0)
+
+    # When a route is planned past it
+    plan = p.plan((0.5, 0.5, ALT), (0.5, 60.5, ALT), [still])
+
+    # Then it keeps the keep-out with its stopping distance and the ring, but not the ring + 8 m
+    assert 5.0 + 8.0 <= clearance(plan, 0.5, 30.5) < VOLE.caution_radius_m + 8.0
+
+
 def clearance_after_escape(plan, north, east) -> float:
     """Clearance of the plan's legs after it has left the blocked cells."""
     k = next(i for i, c in enumerate(plan.cells) if not plan.blocked[tuple(c)])
