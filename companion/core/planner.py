@@ -76,7 +76,7 @@ from companion.core.own_cells import block_own_cells, paper_radius_cells
 from companion.core.passing import reached_too_soon, route_behind, split
 from companion.core.prediction import AnimalZone, Disc, SweepParams, animal_zones, approaching, sweep
 from companion.core.ring_cost import ring_time_cost
-from companion.core.route_keeping import kept_route
+from companion.core.route_keeping import kept_route, obstacle_points
 from companion.core.route_memo import LastRoute
 from companion.core.search import Path, astar, escape
 from companion.core.species import SpeciesTable
@@ -177,8 +177,7 @@ class Planner:
         the grid keeps `escape_margin_m` more than the zones, but only the
         zones themselves make an escape — the drone settles that far out,
         and an edge wobbling by less does not flip it to escaping again.
-        `keep`: the plan being flown; its route is kept while it stays free
-        and about as quick (companion.core.route_keeping)."""
+        `keep`: the plan being flown, kept while free and about as quick (core.route_keeping)."""
         tick = self.clock
         t0 = tick() if tick else 0.0
         vehicle = _point("vehicle_ned", vehicle_ned)
@@ -221,7 +220,8 @@ class Planner:
             unblocked = [d for d in every if id(d) not in chosen]
             kept = kept_route(keep.waypoints_ned[:, :2], vehicle[:2], grid, blocked, found.cost, ne, lambda route: not
                               reached_too_soon(route, unblocked, now=now, cruise_speed_m_s=self.cruise_speed_m_s,
-                                               pad_m=GEOMETRY_PAD_CELLS * grid.cell_m + margin))
+                                               pad_m=GEOMETRY_PAD_CELLS * grid.cell_m + margin),
+                              obstacle_points(discs, statics))
             ne = ne if kept is None else kept
         down = np.full((len(ne), 1), goal[2])
         down[0, 0] = vehicle[2]

@@ -1,8 +1,8 @@
 """Commitment: a replan keeps the route being flown while it stays free and about as quick.
 
     kept = remaining_route(previous_waypoints_ne, vehicle_ne)         # None: off it, or nothing left
-    if kept is not None and route_is_free(grid, blocked, kept) and \
-            worth_keeping(route_time_m(grid, cost, kept), route_time_m(grid, cost, new_route)):
+    if kept is not None and route_is_free(grid, blocked, kept) and not same_way_round(kept, new_route, centres) \
+            and worth_keeping(route_time_m(grid, cost, kept), route_time_m(grid, cost, new_route)):
         fly kept
 
 Two ways round a herd often cost within a few per cent of each other, and
@@ -14,7 +14,10 @@ while every leg of it from the vehicle on is a free line on the new grid
 (the same test smoothing gives every leg it makes, companion.core.smoothing)
 and it costs at most KEEP_FRACTION more than the new best plus KEEP_M: a
 route that gets blocked, or that a change made clearly worse, is given up at
-once. Costs are the search's (length × (1 + cost layer), metres at cruise,
+once. Only a new route that goes another way round some animal (the loop of
+the two winds round a blocking disc's or static zone's centre) has to beat the kept one by
+that much; one that goes the same way round refines it and is taken at once
+(keeping every refinement cost 1-3.5 % on flights that never dithered). Costs are the search's (length × (1 + cost layer), metres at cruise,
 so the caution rings' slow flight counts), sampled every quarter cell along
 both routes alike. Off as shipped (planner.keep_route): README, "Passing behind".
 """
@@ -22,13 +25,15 @@ both routes alike. Off as shipped (planner.keep_route): README, "Passing behind"
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from companion.core import smoothing
+from companion.core.config import StaticZone
 from companion.core.grid import GridSpec
 from companion.core.polyline import point_at, project
+from companion.core.prediction import Disc
 
 KEEP_FRACTION = 0.03
 KEEP_M = 10.0
@@ -87,12 +92,43 @@ def worth_keeping(kept_m: float, new_m: float) -> bool:
     return kept_m <= new_m * (1.0 + KEEP_FRACTION) + KEEP_M
 
 
+def obstacle_points(discs: Sequence[Disc], static_zones: Sequence[StaticZone]) -> np.ndarray:
+    """N×2 centres of what a route goes round: the blocking discs, the static zones."""
+    points = [(d.north_m, d.east_m) for d in discs]
+    for z in static_zones:
+        if z.is_box:
+            assert z.north_min_m is not None and z.north_max_m is not None
+            assert z.east_min_m is not None and z.east_max_m is not None
+            points.append(((z.north_min_m + z.north_max_m) / 2, (z.east_min_m + z.east_max_m) / 2))
+        else:
+            points.append((z.north_m, z.east_m))
+    return np.array(points, dtype=float).reshape(-1, 2)
+
+
+def same_way_round(a_ne: np.ndarray, b_ne: np.ndarray, obstacles_ne: np.ndarray) -> bool:
+    """Do two routes between the same ends pass every obstacle (N×2 points)
+    on the same side: does the loop of `a` and `b` backwards wind round none?"""
+    loop = np.vstack((a_ne, np.asarray(b_ne)[::-1], np.asarray(a_ne)[:1]))
+    if len(obstacles_ne) == 0:
+        return True
+    x0, y0, x1, y1 = (loop[:-1, 0:1], loop[:-1, 1:2], loop[1:, 0:1], loop[1:, 1:2])   # edges × 1
+    px, py = np.asarray(obstacles_ne, dtype=float).T                                  # points
+    left = (x1 - x0) * (py - y0) - (px - x0) * (y1 - y0)
+    up = (y0 <= py) & (py < y1) & (left > 0)
+    down = (y1 <= py) & (py < y0) & (left < 0)
+    return not np.any(up.sum(axis=0) - down.sum(axis=0))
+
+
 def kept_route(previous_ne: np.ndarray, vehicle_ne: tuple[float, float], grid: GridSpec, blocked: np.ndarray,
-               cost: np.ndarray | None, new_ne: np.ndarray, passes: Callable[[np.ndarray], bool]) -> np.ndarray | None:
+               cost: np.ndarray | None, new_ne: np.ndarray, passes: Callable[[np.ndarray], bool],
+               obstacles_ne: np.ndarray) -> np.ndarray | None:
     """The rest of the previous route (vehicle first) if it is still worth
     flying instead of `new_ne` (module docstring); `passes`: the planner's
-    other checks of a route (companion.core.passing). None: take the new one."""
+    other checks of a route (companion.core.passing); `obstacles_ne`: what
+    it goes round (obstacle_points). None: take the new one."""
     kept = remaining_route(previous_ne, vehicle_ne)
     if kept is None or not route_is_free(grid, blocked, kept) or not passes(kept):
         return None
+    if same_way_round(kept, new_ne, obstacles_ne):
+        return None                     # a refinement of the same way round: take it at once
     return kept if worth_keeping(route_time_m(grid, cost, kept), route_time_m(grid, cost, new_ne)) else None

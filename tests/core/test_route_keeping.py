@@ -14,9 +14,11 @@ from companion.core.route_keeping import (
     KEEP_FRACTION,
     KEEP_M,
     OFF_ROUTE_M,
+    kept_route,
     remaining_route,
     route_is_free,
     route_time_m,
+    same_way_round,
     worth_keeping,
 )
 from tests.core.test_planner import ALT, EXACT, planner
@@ -55,6 +57,34 @@ def test_a_routes_time_counts_the_cost_layer_under_it():
 def test_the_hysteresis_keeps_a_route_up_to_3_percent_and_10_metres_slower():
     assert worth_keeping(100.0 * (1 + KEEP_FRACTION) + KEEP_M, 100.0)
     assert not worth_keeping(100.0 * (1 + KEEP_FRACTION) + KEEP_M + 0.1, 100.0)
+
+
+def test_two_routes_go_the_same_way_round_unless_their_loop_winds_round_an_obstacle():
+    start, goal, rock = [0.0, 0.0], [0.0, 200.0], np.array([[0.0, 100.0]])
+    north = np.array([start, [40.0, 100.0], goal])
+    wide_north = np.array([start, [60.0, 60.0], [60.0, 140.0], goal])
+    south = np.array([start, [-40.0, 100.0], goal])
+    weaving = np.array([start, [20.0, 50.0], [70.0, 100.0], [10.0, 150.0], goal])   # crosses `north` twice
+    assert same_way_round(north, wide_north, rock) and same_way_round(north, weaving, rock)
+    assert not same_way_round(north, south, rock) and not same_way_round(south, wide_north, rock)
+    assert same_way_round(north, south, np.empty((0, 2)))          # nothing to go round
+    assert same_way_round(north, south, np.array([[0.0, 300.0]]))  # beyond the goal: not between them
+
+
+def test_a_quicker_route_the_same_way_round_is_taken_at_once_another_way_round_must_beat_the_hysteresis():
+    # Given the route being flown round a rock by the north, 48 m out, and an empty grid
+    grid = GridSpec(-100.0, -10.0, 2.0, 110, 120)
+    flying = np.array([[0.0, 0.0], [48.0, 100.0], [0.0, 200.0]])
+    rock = np.array([[0.0, 100.0]])
+    keep = dict(grid=grid, blocked=grid.empty(), cost=None, passes=lambda route: True, obstacles_ne=rock)
+
+    # When a replan finds a route 3 % quicker by the north (40 m out), or by the south
+    north, south = np.array([[0.0, 0.0], [40.0, 100.0], [0.0, 200.0]]), np.array([[0.0, 0.0], [-40.0, 100.0], [0.0, 200.0]])
+    assert route_time_m(grid, None, flying) <= route_time_m(grid, None, north) * (1 + KEEP_FRACTION) + KEEP_M
+
+    # Then the refinement is taken, and the other way round is not (the route in hand is kept)
+    assert kept_route(flying, (0.0, 0.0), new_ne=north, **keep) is None
+    assert kept_route(flying, (0.0, 0.0), new_ne=south, **keep).tolist() == flying.tolist()
 
 
 ROCK = StaticZone(name="rock", north_m=0.0, east_m=200.0, radius_m=40.0)
