@@ -141,6 +141,7 @@ class Disc:
     time_s: float
     key: tuple[int, int]
     until_s: float = math.inf        # the animal has left the disc by then (inf: it may stay; core.passing)
+    grown_m: float = 0.0             # of radius_m, the uncertainty grown since now (sigma_scale × Δsigma)
 
 
 def horizontal_keepout_m(species: Species, height_above_m: float, override_m: float | None = None) -> float:
@@ -280,21 +281,24 @@ def _swept_discs(zone: AnimalZone, p: SweepParams, now: float,
     intervals = min(MAX_SWEEP_INTERVALS, math.ceil(length / spacing_max - 1e-9)) if length > 0 else 0
     if intervals == 0:
         n, e = zone.position_at(now)
-        return [Disc(n, e, p.radius_m(zone, sigma_end), now, zone.key)]
+        return [Disc(n, e, p.radius_m(zone, sigma_end), now, zone.key,
+                     grown_m=p.sigma_scale * (zone.sigma_at(sigma_end) - zone.sigma_at(now)))]
     dt = horizon / intervals
     spacing = length / intervals
     out = []
     for k in range(intervals + 1):
         t = now + k * dt
         # Covers the animal's times [t - dt/2, t + dt/2] (all of the end for the last).
-        radius = p.radius_m(zone, min(end if k == intervals else t + dt / 2, sigma_end))
+        sigma_t = min(end if k == intervals else t + dt / 2, sigma_end)
+        radius = p.radius_m(zone, sigma_t)
         radius = math.sqrt(radius * radius + spacing * spacing / 4)   # cover the capsule between samples
         n, e = zone.position_at(t)
         if k > 0 and vehicle_ne is not None:
             gap = math.hypot(n - vehicle_ne[0], e - vehicle_ne[1]) - radius
             if _earliest_arrival_s(gap, radius, zone, p.drone_speed_m_s) > t + dt / 2 - now:
                 continue
-        out.append(Disc(n, e, radius, t, zone.key, math.inf if k == intervals else t + dt / 2))
+        out.append(Disc(n, e, radius, t, zone.key, math.inf if k == intervals else t + dt / 2,
+                        p.sigma_scale * (zone.sigma_at(sigma_t) - zone.sigma_at(now))))
     return out
 
 

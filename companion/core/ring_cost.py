@@ -13,9 +13,11 @@ crossing explicitly — hugging a standing herd's keep-out at 1.4 m/s for
 octile heuristic stays admissible and the search optimal in time.
 
 Each swept keep-out disc (companion.core.prediction) carries its ring: the
-disc's radius with the keep-out replaced by the caution radius (the sigmas and
-margin stay), which covers guidance's own ring (caution + margin +
-sigmas). The keep-out's stopping distance at cruise is swapped for the
+disc's radius with the keep-out replaced by the caution radius (the margin
+and the sigmas as they are now stay: guidance's own ring is caution + margin
++ sigmas now, so the uncertainty a keep-out grows over the horizon, 20 m on
+a standing animal by default, would only keep routes off a ring guidance
+does not fly). The keep-out's stopping distance at cruise is swapped for the
 ring's braking gap (`radius_change_m`, the planner's): guidance brakes for
 where the path enters a ring, not for how near it passes
 (companion.core.zone_limits), so a route round a ring may pass just
@@ -46,7 +48,7 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
             continue
         speed = z.max_approach_speed_m_s * speed_fraction
         if 0 < speed < cruise_speed_m_s:
-            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - z.keepout_m + z.caution_m + radius_change_m))
+            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - d.grown_m - z.keepout_m + z.caution_m + radius_change_m))
     if not rings:
         return None
     table = np.array(rings, dtype=float)

@@ -224,6 +224,23 @@ def test_a_route_round_a_ring_passes_it_by_guidances_braking_gap_not_a_stopping_
     assert 5.0 + 8.0 <= clearance(plan, 0.5, 30.5) < VOLE.caution_radius_m + 8.0
 
 
+def test_a_ring_is_priced_with_the_uncertainty_its_animal_has_now_not_the_one_grown_over_the_horizon():
+    # Given a lark standing on the line (keep-out 5 m, caution ring 40 m), tracked to within 0 m now
+    # but 10 m in 20 s (it may start walking at 0.5 m/s): its keep-out is planned 5 + 2 x 10 = 25 m
+    lark = Species("lark", alert_radius_m=5.0, min_altitude_m=60.0, caution_radius_m=40.0,
+                   provenance="test", confidence="high")
+    p = Planner(replace(EXACT, window_margin_m=80.0, max_window_cells=400, sigma_scale=2.0), SpeciesTable({"lark": lark}),
+                geofence=None, cruise_speed_m_s=5.0)
+    standing = PredictedAnimal(0.0, 0.5, 80.5, 0.0, key=(0, 1), species="lark", confidence=1.0,
+                               sigma_m=0.0, sigma_growth_m_s=0.5, age_s=0.0)
+
+    # When a route is planned past it
+    plan = p.plan((0.5, 0.5, ALT), (0.5, 160.5, ALT), [standing])
+
+    # Then it goes round the ring guidance will fly (40 m, nothing grown), not 20 m farther out
+    assert 40.0 <= clearance(plan, 0.5, 80.5) < 40.0 + 2 * 10.0
+
+
 def clearance_after_escape(plan, north, east) -> float:
     """Clearance of the plan's legs after it has left the blocked cells."""
     k = next(i for i, c in enumerate(plan.cells) if not plan.blocked[tuple(c)])
