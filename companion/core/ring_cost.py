@@ -48,7 +48,8 @@ def ring_time_cost(grid: GridSpec, discs: Sequence[Disc], zones: Sequence[Animal
             continue
         speed = z.max_approach_speed_m_s * speed_fraction
         if 0 < speed < cruise_speed_m_s:
-            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, d.radius_m - d.grown_m - z.keepout_m + z.caution_m + radius_change_m))
+            ring_m = d.radius_m - d.grown_m - z.keepout_m + z.caution_m + radius_change_m
+            rings.append((cruise_speed_m_s / speed - 1.0, d.north_m, d.east_m, ring_m))
     if not rings:
         return None
     table = np.array(rings, dtype=float)

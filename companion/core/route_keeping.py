@@ -14,12 +14,13 @@ while every leg of it from the vehicle on is a free line on the new grid
 (the same test smoothing gives every leg it makes, companion.core.smoothing)
 and it costs at most KEEP_FRACTION more than the new best plus KEEP_M: a
 route that gets blocked, or that a change made clearly worse, is given up at
-once. Only a new route that goes another way round some animal (the loop of
-the two winds round a blocking disc's or static zone's centre) has to beat the kept one by
-that much; one that goes the same way round refines it and is taken at once
-(keeping every refinement cost 1-3.5 % on flights that never dithered). Costs are the search's (length × (1 + cost layer), metres at cruise,
-so the caution rings' slow flight counts), sampled every quarter cell along
-both routes alike. Off as shipped (planner.keep_route): README, "Passing behind".
+once. Only a new route that goes another way round some animal (the loop
+of the two winds round a blocking disc's or static zone's centre) has to
+beat the kept one by that much; one that goes the same way round refines it
+and is taken at once (keeping every refinement cost 1-3.5 % on flights that
+never dithered). Costs are the search's (length × (1 + cost layer), metres
+at cruise, so the caution rings' slow flight counts), sampled every quarter
+cell along both routes alike. Off as shipped (planner.keep_route): README, "Passing behind".
 """
 
 from __future__ import annotations
@@ -108,9 +109,9 @@ def obstacle_points(discs: Sequence[Disc], static_zones: Sequence[StaticZone]) -
 def same_way_round(a_ne: np.ndarray, b_ne: np.ndarray, obstacles_ne: np.ndarray) -> bool:
     """Do two routes between the same ends pass every obstacle (N×2 points)
     on the same side: does the loop of `a` and `b` backwards wind round none?"""
-    loop = np.vstack((a_ne, np.asarray(b_ne)[::-1], np.asarray(a_ne)[:1]))
     if len(obstacles_ne) == 0:
         return True
+    loop = np.vstack((a_ne, np.asarray(b_ne)[::-1], np.asarray(a_ne)[:1]))
     x0, y0, x1, y1 = (loop[:-1, 0:1], loop[:-1, 1:2], loop[1:, 0:1], loop[1:, 1:2])   # edges × 1
     px, py = np.asarray(obstacles_ne, dtype=float).T                                  # points
     left = (x1 - x0) * (py - y0) - (px - x0) * (y1 - y0)
